@@ -1,0 +1,9 @@
+"""hev_env: a forward-facing dynamic plant of a power-split hybrid vehicle (Syed et al., IEEE TVT
+2006) for energy-management research and reinforcement learning."""
+
+from .errors import ConfigError
+from .params import Vehicle, load_vehicle, vehicle_names
+from .plant import Plant
+
+__version__ = "0.1.0"
+__all__ = ["ConfigError", "Vehicle", "load_vehicle", "vehicle_names", "Plant", "__version__"]

@@ -1,0 +1,268 @@
+"""Vehicle parameters: typed, validated, loaded from YAML files with the unit in every key.
+
+``load_vehicle("escape_hybrid_2005")`` reads a shipped file; ``load_vehicle(path)`` any file;
+``overrides={"vehicle.test_mass_kg": 1900}`` replaces values by dotted key before validation.
+Each section mirrors one subsystem of MODEL.md. A wrong type, an out-of-range or inconsistent
+value, a missing or an unknown key raises :class:`ConfigError` naming the file, the key, the
+value and what is allowed.
+"""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from .errors import ConfigError
+from .schema import Choice, Curve, CurveData, Section, Table, TableData, load, Text, non_negative, number, positive, spec, unknown_key_message
+
+VEHICLE_PACKAGE = "hev_env.vehicles"
+
+
+@dataclass(frozen=True, kw_only=True)
+class LagConfig:
+    """A first-order (time constant) or second-order (damping ratio, natural frequency) lag."""
+
+    order: int = spec(Choice((1, 2)))
+    time_constant_s: float = non_negative(0.0)
+    damping_ratio: float = number(0.0, None, lo_open=True, default=1.0)
+    natural_frequency_rad_s: float = positive(1.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class VehicleBody:
+    test_mass_kg: float = positive()
+    air_density_kg_m3: float = number(0.5, 1.6)
+    drag_coefficient: float = number(0.05, 2.0)
+    frontal_area_m2: float = number(0.5, 10.0)
+    rolling_coeff: float = number(0.0, 0.1)
+    rolling_speed_coeff_s_per_m: float = non_negative(0.0)
+    rolling_constant: float = non_negative(1.0)
+    surface_rolling_coeff: float = number(0.0, 0.1, default=0.0)
+    b0_n: float = number(default=0.0)
+    b1_n_per_m_s: float = number(default=0.0)
+    b2_n_per_m2_s2: float = number(default=0.0)
+    wheelbase_m: float = number(1.0, 6.0)
+    cg_height_m: float = number(0.1, 2.0)
+    front_static_load_share: float = number(0.0, 1.0, lo_open=True, hi_open=True)
+
+
+@dataclass(frozen=True, kw_only=True)
+class WheelsTyres:
+    rolling_radius_m: float = number(0.15, 0.8)
+    front_wheel_inertia_kg_m2: float = positive()
+    rear_wheel_inertia_kg_m2: float = non_negative()
+    magic_formula_b: float = positive()
+    magic_formula_c: float = number(1.0, 2.5)
+    magic_formula_e: float = number(-10.0, 1.0)
+    relaxation_length_m: float = number(0.01, 2.0)
+    low_speed_damping_n_s_per_m: float = non_negative()
+    low_speed_damping_fade_m_s: float = positive()
+
+
+@dataclass(frozen=True, kw_only=True)
+class HalfShafts:
+    stiffness_nm_per_rad: float = positive()
+    damping_nm_s_per_rad: float = non_negative()
+
+
+@dataclass(frozen=True, kw_only=True)
+class EngineConfig:
+    inertia_kg_m2: float = positive()
+    idle_speed_rpm: float = positive()
+    firing_speed_rpm: float = positive()
+    stall_speed_rpm: float = positive()
+    max_speed_rpm: float = positive()
+    fuel_lhv_mj_per_kg: float = number(20.0, 60.0)
+    fuel_density_kg_per_l: float = number(0.5, 1.0)
+    torque_lag: LagConfig = spec(Section(LagConfig))
+    max_torque: CurveData = spec(Curve("speed_rpm", ("torque_nm",), x_lo=0.0, y_lo=0.0))
+    friction_torque: CurveData = spec(Curve("speed_rpm", ("torque_nm",), x_lo=0.0, y_lo=0.0))
+    fuel_map: TableData = spec(Table("speed_rpm", "torque_nm", "fuel_rate_g_per_s", x_lo=0.0, y_lo=0.0, z_lo=0.0))
+
+    def check_consistency(self):
+        if not self.stall_speed_rpm <= self.firing_speed_rpm <= self.idle_speed_rpm < self.max_speed_rpm:
+            return ("firing_speed_rpm", self.firing_speed_rpm,
+                    f"expected stall_speed_rpm ({self.stall_speed_rpm:g}) <= firing_speed_rpm <= idle_speed_rpm "
+                    f"({self.idle_speed_rpm:g}) < max_speed_rpm ({self.max_speed_rpm:g})")
+        return None
+
+
+@dataclass(frozen=True, kw_only=True)
+class PmsmConfig:
+    pole_pairs: int = number(1, 50, integer=True)
+    stator_resistance_ohm: float = positive()
+    d_inductance_h: float = positive()
+    q_inductance_h: float = positive()
+    pm_flux_linkage_wb: float = positive()
+    max_current_a: float = positive()
+    current_bandwidth_rad_s: float = non_negative(0.0)
+    electrical_step_s: float = number(1e-7, 1e-3)
+
+
+@dataclass(frozen=True, kw_only=True)
+class MachineConfig:
+    model: str = spec(Choice(("empirical", "pmsm_dq")))
+    inertia_kg_m2: float = positive()
+    max_speed_rpm: float = positive()
+    reference_voltage_v: float = positive()
+    torque_envelope: CurveData = spec(Curve("speed_rpm", ("torque_nm",), x_lo=0.0, y_lo=0.0))
+    loss_map: TableData = spec(Table("speed_rpm", "torque_nm", "loss_w", x_lo=0.0, y_lo=0.0, z_lo=0.0))
+    switching_loss_share: float = number(0.0, 1.0, default=0.0)
+    torque_lag: LagConfig = spec(Section(LagConfig))
+    pmsm: PmsmConfig | None = spec(Section(PmsmConfig), default=None)
+
+    def check_consistency(self):
+        if self.model == "pmsm_dq" and self.pmsm is None:
+            return ("pmsm", None, "model 'pmsm_dq' needs a pmsm section")
+        return None
+
+
+@dataclass(frozen=True, kw_only=True)
+class Transmission:
+    sun_teeth: int = number(5, 500, integer=True)
+    ring_teeth: int = number(10, 1000, integer=True)
+    motor_to_ring_ratio: float = positive()  # omega_mot / omega_ring = 1 / k_r
+    ring_to_axle_ratio: float = positive()  # omega_ring / omega_axle (counter gear x final drive)
+    carrier_inertia_kg_m2: float = non_negative()
+    sun_inertia_kg_m2: float = non_negative()
+    ring_side_inertia_kg_m2: float = non_negative()  # ring, counter shaft, final drive at the ring
+
+    def check_consistency(self):
+        if not self.sun_teeth < self.ring_teeth:
+            return ("sun_teeth", self.sun_teeth, f"expected fewer sun teeth than ring teeth ({self.ring_teeth}), so that rho = Ns/Nr is in (0, 1)")
+        return None
+
+    @property
+    def rho(self) -> float:
+        return self.sun_teeth / self.ring_teeth
+
+
+@dataclass(frozen=True, kw_only=True)
+class GeneratorBrakeConfig:
+    capacity_nm: float = positive()
+    friction_factor: CurveData = spec(Curve("slip_rpm", ("factor",), x_lo=0.0, y_lo=0.0, y_hi=1.0))
+    engage_time_constant_s: float = non_negative()
+    engage_max_slip_rpm: float = positive()
+
+
+@dataclass(frozen=True, kw_only=True)
+class BrakeConfig:
+    front_share: float = number(0.0, 1.0)
+    max_torque_nm: float = positive()
+    lag: LagConfig = spec(Section(LagConfig))
+
+
+@dataclass(frozen=True, kw_only=True)
+class BatteryConfig:
+    capacity_ah: float = positive()
+    open_circuit_voltage: CurveData = spec(Curve("soc", ("voltage_v",), x_lo=0.0, x_hi=1.0, y_lo=0.0))
+    ocv_temp_coeff_v_per_k: float = number(default=0.0)
+    internal_resistance: CurveData = spec(Curve("soc", ("discharge_ohm", "charge_ohm"), x_lo=0.0, x_hi=1.0, y_lo=0.0))
+    resistance_activation_k: float = non_negative(0.0)
+    reference_temp_c: float = number(-40.0, 80.0)
+    rc_resistance_ohm: float = non_negative(0.0)
+    rc_capacitance_f: float = positive(1.0)
+    heat_capacity_j_per_k: float = positive()
+    cooling_w_per_k: float = positive()
+    accessory_power_w: float = non_negative(0.0)
+    discharge_power_max_w: float = positive()
+    charge_power_max_w: float = positive()
+    power_limit_vs_soc: CurveData = spec(Curve("soc", ("discharge_factor", "charge_factor"), x_lo=0.0, x_hi=1.0, y_lo=0.0, y_hi=1.0))
+    power_limit_vs_temp: CurveData = spec(Curve("temp_c", ("factor",), y_lo=0.0, y_hi=1.0))
+    soc_min: float = number(0.0, 1.0)
+    soc_max: float = number(0.0, 1.0)
+
+    def check_consistency(self):
+        if not self.soc_min < self.soc_max:
+            return ("soc_min", self.soc_min, f"expected soc_min < soc_max ({self.soc_max:g}), both in [0, 1]")
+        return None
+
+
+@dataclass(frozen=True, kw_only=True)
+class Vehicle:
+    """All parameters of one vehicle, one section per subsystem of MODEL.md."""
+
+    name: str = spec(Text())
+    description: str = spec(Text(), default="")
+    vehicle: VehicleBody = spec(Section(VehicleBody))
+    wheels: WheelsTyres = spec(Section(WheelsTyres))
+    half_shafts: HalfShafts = spec(Section(HalfShafts))
+    engine: EngineConfig = spec(Section(EngineConfig))
+    mg1: MachineConfig = spec(Section(MachineConfig))
+    mg2: MachineConfig = spec(Section(MachineConfig))
+    transmission: Transmission = spec(Section(Transmission))
+    generator_brake: GeneratorBrakeConfig = spec(Section(GeneratorBrakeConfig))
+    brakes: BrakeConfig = spec(Section(BrakeConfig))
+    battery: BatteryConfig = spec(Section(BatteryConfig))
+    source: str = spec(Text(), default="")  # the file it came from (set by the loader)
+
+
+def vehicle_names() -> list[str]:
+    """Names of the vehicle files shipped with the package."""
+    return sorted(p.name[: -len(".yaml")] for p in resources.files(VEHICLE_PACKAGE).iterdir() if p.name.endswith(".yaml"))
+
+
+def _read_yaml(name_or_path: str | Path) -> tuple[dict, str]:
+    text_name = str(name_or_path)
+    path = Path(text_name)
+    if path.suffix in (".yaml", ".yml") or path.exists():
+        if not path.is_file():
+            raise ConfigError(f"{text_name}: no such vehicle file")
+        source, text = str(path), path.read_text(encoding="utf-8")
+    else:
+        names = vehicle_names()
+        if text_name not in names:
+            import difflib
+
+            close = difflib.get_close_matches(text_name, names, n=1)
+            hint = f"; did you mean {close[0]!r}?" if close else ""
+            raise ConfigError(f"unknown vehicle {text_name!r}{hint} (shipped vehicles: {', '.join(names)}; or give a path to a .yaml file)")
+        resource = resources.files(VEHICLE_PACKAGE) / f"{text_name}.yaml"
+        source, text = f"{text_name}.yaml", resource.read_text(encoding="utf-8")
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(exc, "problem", None) or str(exc).splitlines()[0]
+        raise ConfigError(f"{source}:{where}: malformed YAML: {problem}") from None
+    if not isinstance(raw, dict):
+        raise ConfigError(f"{source}: expected a mapping of sections at the top level, got {type(raw).__name__}")
+    return raw, source
+
+
+def _apply_overrides(raw: dict, overrides: Mapping[str, Any], source: str) -> dict:
+    raw = copy.deepcopy(raw)
+    for dotted, value in overrides.items():
+        node = raw
+        parts = str(dotted).split(".")
+        for depth, part in enumerate(parts):
+            if not isinstance(node, dict) or part not in node:
+                known = node.keys() if isinstance(node, dict) else ()
+                prefix = ".".join(parts[: depth + 1])
+                raise ConfigError(unknown_key_message(f"{source} (override)", prefix, known))
+            if depth == len(parts) - 1:
+                node[part] = value
+            else:
+                node = node[part]
+    return raw
+
+
+def load_vehicle(name_or_path: str | Path = "escape_hybrid_2005", overrides: Mapping[str, Any] | None = None) -> Vehicle:
+    """Load and validate a vehicle by shipped name or file path.
+
+    ``overrides`` maps dotted keys (``"battery.capacity_ah"``) to new values; they are applied
+    before validation, so an override is checked exactly as a value in the file would be.
+    """
+    raw, source = _read_yaml(name_or_path)
+    if overrides:
+        raw = _apply_overrides(raw, overrides, source)
+    raw.pop("source", None)
+    vehicle = load(Vehicle, raw, source)
+    return dataclasses.replace(vehicle, source=source)

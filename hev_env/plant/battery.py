@@ -1,0 +1,111 @@
+"""Battery (MODEL.md §2.6, Eq. 27-29): OCV-R with an optional RC branch, SOC, temperature.
+
+    P_batt = P_mot + P_gen + P_acc
+    V      = OCV(SOC, T) - R(SOC, T) I - V_rc
+    R I^2 - (OCV - V_rc) I + P = 0            (current from power, physical root)
+    dV_rc/dt = I/C - V_rc/(R_p C)             (off when R_p = 0)
+    dSOC/dt  = -I / (3600 A_batt)             (SOC as a fraction; Eq. 29 writes it in %)
+    C_th dT/dt = I^2 R + V_rc^2/R_p - hA (T - T_amb)
+
+SOC and temperature are integrated with the current held over the step (exact coulomb counting);
+the RC branch and the thermal mass use their exact first-order updates.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._jit import jit
+from .maps import interp1
+
+KELVIN = 273.15
+
+
+class BatteryParams(NamedTuple):
+    capacity_ah: float
+    ocv_soc: np.ndarray
+    ocv_v: np.ndarray  # at the reference temperature
+    ocv_temp_coeff_v_per_k: float
+    resistance_soc: np.ndarray
+    resistance_discharge_ohm: np.ndarray  # at the reference temperature
+    resistance_charge_ohm: np.ndarray
+    resistance_activation_k: float  # Arrhenius: R(T) = R_ref exp(E (1/T - 1/T_ref))
+    reference_temp_k: float
+    rc_resistance_ohm: float  # R_p (0 disables the branch)
+    rc_capacitance_f: float  # C
+    heat_capacity_j_per_k: float
+    cooling_w_per_k: float  # hA to ambient
+    accessory_power_w: float  # P_acc
+    discharge_power_max_w: float
+    charge_power_max_w: float
+    limit_soc: np.ndarray
+    discharge_limit_factor_soc: np.ndarray
+    charge_limit_factor_soc: np.ndarray
+    limit_temp_k: np.ndarray
+    limit_factor_temp: np.ndarray
+
+
+@jit
+def open_circuit_voltage(p, soc, temp_k):
+    return interp1(p.ocv_soc, p.ocv_v, soc) + p.ocv_temp_coeff_v_per_k * (temp_k - p.reference_temp_k)
+
+
+@jit
+def internal_resistance(p, soc, temp_k, discharging):
+    table = p.resistance_discharge_ohm if discharging else p.resistance_charge_ohm
+    r_ref = interp1(p.resistance_soc, table, soc)
+    return r_ref * np.exp(p.resistance_activation_k * (1.0 / temp_k - 1.0 / p.reference_temp_k))
+
+
+@jit
+def power_limits(p, soc, temp_k):
+    """(discharge, charge) power limits [W], both >= 0, from SOC and temperature."""
+    f_t = interp1(p.limit_temp_k, p.limit_factor_temp, temp_k)
+    dis = p.discharge_power_max_w * f_t * interp1(p.limit_soc, p.discharge_limit_factor_soc, soc)
+    chg = p.charge_power_max_w * f_t * interp1(p.limit_soc, p.charge_limit_factor_soc, soc)
+    return dis, chg
+
+
+@jit
+def current_from_power(ocv_minus_vrc, resistance, power):
+    """Physical root of R I^2 - E I + P = 0; returns (current, feasible).
+
+    Beyond the maximum-power point E^2/(4R) no current delivers the power: the battery then gives
+    what it can (I = E/2R) and the step reports the power as infeasible.
+    """
+    e = ocv_minus_vrc
+    disc = e * e - 4.0 * resistance * power
+    if disc < 0.0:
+        return e / (2.0 * resistance), False
+    # (E - sqrt(disc)) / 2R without cancellation: 2P / (E + sqrt(disc))
+    return 2.0 * power / (e + np.sqrt(disc)), True
+
+
+@jit
+def battery_step(p, soc, v_rc, temp_k, power, ambient_k, dt):
+    """One step at terminal power ``power`` (W, + discharging).
+
+    Returns (soc, v_rc, temp_k, current, terminal voltage, ohmic+polarisation loss W,
+    chemical power OCV*I W, feasible).
+    """
+    ocv = open_circuit_voltage(p, soc, temp_k)
+    r = internal_resistance(p, soc, temp_k, power > 0.0)
+    current, feasible = current_from_power(ocv - v_rc, r, power)
+    voltage = ocv - v_rc - r * current
+    rc_loss = 0.0
+    if p.rc_resistance_ohm > 0.0:
+        # power into the RC branch; the books count it all as loss (what C holds is a few J)
+        rc_loss = v_rc * current
+        tau = p.rc_resistance_ohm * p.rc_capacitance_f
+        decay = np.exp(-dt / tau)
+        v_rc = v_rc * decay + p.rc_resistance_ohm * current * (1.0 - decay)
+    heat = r * current * current
+    if p.rc_resistance_ohm > 0.0:
+        heat += v_rc * v_rc / p.rc_resistance_ohm
+    soc_new = soc - current * dt / (3600.0 * p.capacity_ah)
+    # lumped thermal mass, exact for heat held over the step
+    tau_th = p.heat_capacity_j_per_k / p.cooling_w_per_k
+    t_eq = ambient_k + heat / p.cooling_w_per_k
+    temp_new = t_eq + (temp_k - t_eq) * np.exp(-dt / tau_th)
+    return soc_new, v_rc, temp_new, current, voltage, r * current * current + rc_loss, ocv * current, feasible
+

@@ -1,0 +1,246 @@
+"""The fixed-step composition of the whole plant: the one place where the subsystems meet.
+
+One plant step, in this order (semi-implicit Euler: forces from the state at the start of the
+step, new velocities, then new positions from the new velocities):
+
+1. actuators follow their commands: engine (§2.1), MG1 and MG2 (§2.2), generator-brake
+   capacity (§2.4), friction brakes (§3);
+2. half-shaft torque from the twist (§4) loads the gear set; the planetary velocities (§2.5)
+   are advanced and the one-way clutch and generator brake solved as constraints (§2.3-2.4);
+3. tyre forces from the transient slip; front wheels with their brakes as Coulomb friction;
+   the vehicle with the road load (§4);
+4. positions (half-shaft twist, tyre slip) from the new velocities;
+5. the DC bus: battery power from both machines and the accessories (§2.6);
+6. outputs, operating mode (§5) and the energy books (§7).
+"""
+
+import numpy as np
+
+from ._jit import jit
+from .battery import battery_step, power_limits
+from .brakes import brake_step
+from .clutches import generator_brake_capacity, solve_clutches
+from .driveline import coulomb_update, front_wheel_load, next_slip, tyre_force
+from .electric_machine import machine_step, stored_energy
+from .engine import ENGINE_ON, engine_step, next_mode
+from .layout import (
+    B_AERO, B_BATT_CHEM, B_BATT_LOSS, B_ACCESSORY, B_BRAKES, B_DAMPING, B_ENGINE_LOSS, B_FUEL,
+    B_GB_SLIP, B_GRADE, B_MG1_LOSS, B_MG2_LOSS, B_OTHER, B_OWC, B_ROLL, B_TYRE,
+    C_BRAKE_TORQUE, C_ENGINE_TORQUE, C_FUEL_ON, C_GEN_BRAKE, C_MG1_TORQUE, C_MG2_TORQUE,
+    E_AMBIENT_K, E_GRADE, E_MU_ROAD,
+    MODE_EV, MODE_NEGATIVE_SPLIT, MODE_PARALLEL, MODE_POSITIVE_SPLIT, MODE_REGEN,
+    O_ACCEL, O_BATT_CURRENT, O_BATT_POWER, O_BATT_TEMP, O_BATT_VOLTAGE, O_CHG_LIMIT, O_DIS_LIMIT,
+    O_DISTANCE, O_ENG_MODE, O_ENG_SPEED, O_ENG_TORQUE, O_FRONT_BRAKE, O_FRONT_LOAD, O_FUEL_RATE,
+    O_GB_CAPACITY, O_GB_LOCKED, O_GB_TORQUE, O_GEN_POWER, O_GEN_SPEED, O_GEN_TORQUE,
+    O_LIMIT_VIOLATION, O_MODE, O_MOT_POWER, O_MOT_SPEED, O_MOT_TORQUE, O_NUMERIC_FAULT,
+    O_OWC_LOCKED, O_OWC_TORQUE, O_POWER_INFEASIBLE, O_REAR_BRAKE, O_SOC, O_SPEED, O_TIME,
+    O_TYRE_FORCE, O_TYRE_SLIP, O_WHEEL_TORQUE,
+    S_ACCEL, S_BATT_TEMP, S_BRAKE_LAG, S_DISTANCE, S_ENG_LAG, S_ENG_MODE, S_GB_LAG, S_MG1, S_MG2,
+    S_OMEGA_ENG, S_OMEGA_MOT, S_OMEGA_WL, S_OMEGA_WR, S_SLIP_L, S_SLIP_R, S_SOC, S_SPEED,
+    S_TIME, S_TWIST, S_V_RC, S_V_TERM,
+)
+from .planetary import free_velocities, generator_speed, kinetic_energy
+from .road_load import aero_force, coulomb_force, grade_force, other_viscous_force
+
+# A battery power beyond its limit by less than this is rounding, not a violation.
+LIMIT_TOLERANCE_W = 1.0
+
+
+@jit
+def operating_mode(engine_on, gb_locked, gen_speed, gen_torque, mot_torque, wheel_torque):
+    """MODEL.md §5, from the delivered torques and speeds."""
+    if mot_torque < 0.0 and wheel_torque < 0.0:
+        return MODE_REGEN
+    if not engine_on:
+        return MODE_EV
+    if gb_locked:
+        return MODE_PARALLEL
+    if gen_speed * gen_torque < 0.0:
+        return MODE_POSITIVE_SPLIT  # MG1 generates
+    return MODE_NEGATIVE_SPLIT  # MG1 motors (or idles) with the engine running
+
+
+@jit
+def stored_mechanical_energy(p, x):
+    """Kinetic energy of every inertia, half-shaft spring energy and machine magnetic energy."""
+    dl = p.driveline
+    e = kinetic_energy(p.planetary, x[S_OMEGA_ENG], x[S_OMEGA_MOT])
+    e += 0.5 * dl.front_wheel_inertia_kg_m2 * (x[S_OMEGA_WR] ** 2 + x[S_OMEGA_WL] ** 2)
+    e += 0.5 * p.translating_mass_kg * x[S_SPEED] ** 2
+    e += 0.5 * dl.shaft_stiffness_nm_per_rad * x[S_TWIST] ** 2
+    e += stored_energy(p.mg1, x, S_MG1) + stored_energy(p.mg2, x, S_MG2)
+    return e
+
+
+@jit
+def plant_step(p, x, books, cmd, env, dt, out):
+    """Advance the plant state ``x`` one step of ``dt`` seconds; write the outputs to ``out``."""
+    pp = p.planetary
+    dl = p.driveline
+    rl = p.road
+    r_w = dl.wheel_radius_m
+    grade = np.arctan(env[E_GRADE])
+    mu_road = env[E_MU_ROAD]
+    v_bus = x[S_V_TERM]
+
+    w_eng = x[S_OMEGA_ENG]
+    w_mot = x[S_OMEGA_MOT]
+    w_gen = generator_speed(pp, w_eng, w_mot)
+    w_r = x[S_OMEGA_WR]
+    w_l = x[S_OMEGA_WL]
+    v = x[S_SPEED]
+
+    # 1. actuators
+    mode = next_mode(p.engine, int(x[S_ENG_MODE]), cmd[C_FUEL_ON] > 0.5, w_eng)
+    x[S_ENG_MODE] = mode
+    t_eng, fuel = engine_step(p.engine, x, S_ENG_LAG, mode, cmd[C_ENGINE_TORQUE], w_eng)
+    t_gen, p_gen, loss_gen = machine_step(p.mg1, x, S_MG1, cmd[C_MG1_TORQUE], w_gen, v_bus, dt)
+    t_mot, p_mot, loss_mot = machine_step(p.mg2, x, S_MG2, cmd[C_MG2_TORQUE], w_mot, v_bus, dt)
+    gb_capacity = generator_brake_capacity(p.gen_brake, x, S_GB_LAG, cmd[C_GEN_BRAKE], w_gen)
+    t_brake_front, t_brake_rear = brake_step(p.brakes, x, S_BRAKE_LAG, cmd[C_BRAKE_TORQUE])
+
+    # 2. gear set, loaded by the half shafts, with the clutches as constraints
+    twist_rate = 2.0 * pp.drive_ratio * w_mot - w_r - w_l
+    t_half = dl.shaft_stiffness_nm_per_rad * x[S_TWIST] + dl.shaft_damping_nm_s_per_rad * twist_rate
+    t_drive = 2.0 * t_half
+    we_free, wm_free = free_velocities(pp, w_eng, w_mot, t_eng, t_gen, t_mot, t_drive, dt)
+    w_eng_new, w_mot_new, gb_torque, owc_torque, gb_locked, owc_locked = solve_clutches(
+        pp, we_free, wm_free, gb_capacity, dt)
+
+    # 3. tyres, front wheels, vehicle
+    n_front = front_wheel_load(dl, rl.mass_kg, grade, x[S_ACCEL])
+    vsx_r = w_r * r_w - v
+    vsx_l = w_l * r_w - v
+    f_r = tyre_force(dl, x[S_SLIP_R], vsx_r, v, mu_road, n_front)
+    f_l = tyre_force(dl, x[S_SLIP_L], vsx_l, v, mu_road, n_front)
+    j_w = dl.front_wheel_inertia_kg_m2
+    wr_free = w_r + dt * (t_half - f_r * r_w) / j_w
+    wl_free = w_l + dt * (t_half - f_l * r_w) / j_w
+    w_r_new = coulomb_update(wr_free, dt * t_brake_front / j_w)
+    w_l_new = coulomb_update(wl_free, dt * t_brake_front / j_w)
+
+    m = p.translating_mass_kg
+    f_aero = aero_force(rl, v)
+    f_other = other_viscous_force(rl, v)
+    f_grade = grade_force(rl, grade)
+    v_free = v + dt * (f_r + f_l - f_aero - f_other - f_grade) / m
+    f_coulomb_roll = coulomb_force(rl, v, grade)
+    f_coulomb_brake = t_brake_rear / r_w
+    v_new = coulomb_update(v_free, dt * (f_coulomb_roll + f_coulomb_brake) / m)
+
+    # 4. positions from the new velocities
+    x[S_TWIST] += dt * (2.0 * pp.drive_ratio * w_mot_new - w_r_new - w_l_new)
+    x[S_SLIP_R] = next_slip(dl, x[S_SLIP_R], w_r_new * r_w - v_new, v_new, dt)
+    x[S_SLIP_L] = next_slip(dl, x[S_SLIP_L], w_l_new * r_w - v_new, v_new, dt)
+
+    # 5. DC bus and battery
+    bat = p.battery
+    temp = x[S_BATT_TEMP]
+    soc = x[S_SOC]
+    p_batt = p_gen + p_mot + bat.accessory_power_w
+    dis_limit, chg_limit = power_limits(bat, soc, temp)
+    soc_new, v_rc, temp_new, current, voltage, loss_batt, p_chem, feasible = battery_step(
+        bat, soc, x[S_V_RC], temp, p_batt, env[E_AMBIENT_K], dt)
+    violation = p_batt > dis_limit + LIMIT_TOLERANCE_W or -p_batt > chg_limit + LIMIT_TOLERANCE_W
+
+    # 6. energy books, every flow as (what was applied) x (mean velocity over the step)
+    we_avg = 0.5 * (w_eng + w_eng_new)
+    wm_avg = 0.5 * (w_mot + w_mot_new)
+    wg_avg = 0.5 * (w_gen + generator_speed(pp, w_eng_new, w_mot_new))
+    wr_avg = 0.5 * (w_r + w_r_new)
+    wl_avg = 0.5 * (w_l + w_l_new)
+    v_avg = 0.5 * (v + v_new)
+    books[B_FUEL] += fuel * p.engine.fuel_lhv_j_per_kg * dt
+    books[B_BATT_CHEM] += p_chem * dt
+    books[B_ENGINE_LOSS] += (fuel * p.engine.fuel_lhv_j_per_kg - t_eng * we_avg) * dt
+    books[B_MG1_LOSS] += loss_gen * dt
+    books[B_MG2_LOSS] += loss_mot * dt
+    books[B_BATT_LOSS] += loss_batt * dt
+    books[B_ACCESSORY] += bat.accessory_power_w * dt
+    books[B_GB_SLIP] -= gb_torque * wg_avg * dt
+    books[B_OWC] -= owc_torque * we_avg * dt
+    t_brake_r_applied = j_w * (wr_free - w_r_new) / dt
+    t_brake_l_applied = j_w * (wl_free - w_l_new) / dt
+    f_coulomb_applied = m * (v_free - v_new) / dt
+    f_coulomb_total = f_coulomb_roll + f_coulomb_brake
+    brake_share = f_coulomb_brake / f_coulomb_total if f_coulomb_total > 0.0 else 0.0
+    books[B_BRAKES] += (t_brake_r_applied * wr_avg + t_brake_l_applied * wl_avg
+                        + brake_share * f_coulomb_applied * v_avg) * dt
+    books[B_ROLL] += (1.0 - brake_share) * f_coulomb_applied * v_avg * dt
+    books[B_TYRE] += (f_r * (wr_avg * r_w - v_avg) + f_l * (wl_avg * r_w - v_avg)) * dt
+    twist_rate_avg = 2.0 * pp.drive_ratio * wm_avg - wr_avg - wl_avg
+    books[B_DAMPING] += dl.shaft_damping_nm_s_per_rad * twist_rate * twist_rate_avg * dt
+    books[B_AERO] += f_aero * v_avg * dt
+    books[B_OTHER] += f_other * v_avg * dt
+    books[B_GRADE] += f_grade * v_avg * dt
+
+    # commit the new velocities and slow states
+    x[S_OMEGA_ENG] = w_eng_new
+    x[S_OMEGA_MOT] = w_mot_new
+    x[S_OMEGA_WR] = w_r_new
+    x[S_OMEGA_WL] = w_l_new
+    x[S_SPEED] = v_new
+    x[S_ACCEL] = (v_new - v) / dt
+    x[S_DISTANCE] += v_avg * dt
+    x[S_TIME] += dt
+    x[S_SOC] = soc_new
+    x[S_V_RC] = v_rc
+    x[S_BATT_TEMP] = temp_new
+    x[S_V_TERM] = voltage
+
+    out[O_TIME] = x[S_TIME]
+    out[O_SPEED] = v_new
+    out[O_ACCEL] = x[S_ACCEL]
+    out[O_DISTANCE] = x[S_DISTANCE]
+    out[O_WHEEL_TORQUE] = t_drive
+    out[O_ENG_SPEED] = w_eng_new
+    out[O_ENG_TORQUE] = t_eng
+    out[O_ENG_MODE] = mode
+    out[O_FUEL_RATE] = fuel
+    out[O_GEN_SPEED] = generator_speed(pp, w_eng_new, w_mot_new)
+    out[O_GEN_TORQUE] = t_gen
+    out[O_GEN_POWER] = p_gen
+    out[O_MOT_SPEED] = w_mot_new
+    out[O_MOT_TORQUE] = t_mot
+    out[O_MOT_POWER] = p_mot
+    out[O_BATT_POWER] = voltage * current
+    out[O_BATT_VOLTAGE] = voltage
+    out[O_BATT_CURRENT] = current
+    out[O_SOC] = soc_new
+    out[O_BATT_TEMP] = temp_new
+    out[O_DIS_LIMIT] = dis_limit
+    out[O_CHG_LIMIT] = chg_limit
+    out[O_LIMIT_VIOLATION] = 1.0 if violation else 0.0
+    out[O_POWER_INFEASIBLE] = 0.0 if feasible else 1.0
+    out[O_GB_TORQUE] = gb_torque
+    out[O_GB_CAPACITY] = gb_capacity
+    out[O_GB_LOCKED] = 1.0 if gb_locked else 0.0
+    out[O_OWC_TORQUE] = owc_torque
+    out[O_OWC_LOCKED] = 1.0 if owc_locked else 0.0
+    out[O_FRONT_BRAKE] = t_brake_front
+    out[O_REAR_BRAKE] = t_brake_rear
+    out[O_TYRE_FORCE] = f_r + f_l
+    out[O_TYRE_SLIP] = 0.5 * (x[S_SLIP_R] + x[S_SLIP_L])
+    out[O_FRONT_LOAD] = 2.0 * n_front
+    out[O_MODE] = operating_mode(mode == ENGINE_ON, gb_locked, out[O_GEN_SPEED], t_gen, t_mot, t_drive)
+    fault = not (np.isfinite(v_new) and np.isfinite(w_eng_new) and np.isfinite(w_mot_new)
+                 and np.isfinite(soc_new) and np.isfinite(voltage))
+    out[O_NUMERIC_FAULT] = 1.0 if fault else 0.0
+    return fault
+
+
+@jit
+def advance(p, x, books, commands, env, steps_per_row, dt, outputs):
+    """Run ``commands.shape[0]`` rows, each held for ``steps_per_row`` plant steps.
+
+    Row k of ``outputs`` receives the outputs after row k. Returns the number of rows
+    completed: fewer than requested means a numerical fault stopped the run.
+    """
+    out = np.empty(outputs.shape[1])
+    for k in range(commands.shape[0]):
+        for _ in range(steps_per_row):
+            if plant_step(p, x, books, commands[k], env[k], dt, out):
+                outputs[k, :] = out
+                return k
+        outputs[k, :] = out
+    return commands.shape[0]

@@ -1,0 +1,83 @@
+"""Electric machines MG1 and MG2 (MODEL.md §2.2, Eq. 9-10, with the dq model of Eq. 2-8).
+
+One interface for both fidelities: :func:`machine_step` takes a torque command, the rotor speed
+and the DC-bus voltage and returns the delivered torque and the electrical power drawn (positive
+from the battery) over the plant step. The vehicle file chooses the model per machine.
+
+Empirical model: ``T_m = lag(T_m_des)``, ``T_m_des`` limited to the torque envelope, and
+``P_e = T_m omega_m + P_loss(omega_m, T_m, V_batt)`` with ``P_loss >= 0`` from a loss map
+(machine + inverter).
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._jit import jit
+from .lags import LagParams, lag_step
+from .maps import interp1, interp2
+from .pmsm import PmsmParams, magnetic_energy, pmsm_step
+
+MODEL_EMPIRICAL = 0
+MODEL_PMSM_DQ = 1
+
+STATE_SIZE = 7  # lag (2) + dq currents, electrical angle, PI integrators (5)
+MIN_ENVELOPE_VOLTAGE_V = 1.0
+
+
+class MachineParams(NamedTuple):
+    model: int  # MODEL_EMPIRICAL or MODEL_PMSM_DQ
+    inertia_kg_m2: float
+    max_speed_rad_s: float
+    reference_voltage_v: float  # the envelope and loss map are given at this DC voltage
+    envelope_speed_rad_s: np.ndarray
+    envelope_torque_nm: np.ndarray  # max |torque| at the reference voltage
+    loss_speed_rad_s: np.ndarray
+    loss_torque_nm: np.ndarray  # |torque| axis; losses are taken equal motoring and generating
+    loss_w: np.ndarray
+    switching_loss_share: float  # share of the map's loss that scales with bus voltage
+    torque_lag: LagParams
+    pmsm: PmsmParams
+
+
+@jit
+def torque_limit(p, omega, v_dc):
+    """Max |torque| at a speed: the envelope stretches along the speed axis with bus voltage
+    (the corner speed where back-EMF meets the bus is proportional to V_dc)."""
+    w = abs(omega)
+    if w >= p.max_speed_rad_s:
+        return 0.0
+    scale = p.reference_voltage_v / max(v_dc, MIN_ENVELOPE_VOLTAGE_V)
+    return interp1(p.envelope_speed_rad_s, p.envelope_torque_nm, w * scale)
+
+
+@jit
+def power_loss(p, omega, torque, v_dc):
+    """Machine + inverter loss [W] from the map; the switching share scales with V_dc."""
+    base = interp2(p.loss_speed_rad_s, p.loss_torque_nm, p.loss_w, abs(omega), abs(torque))
+    share = p.switching_loss_share
+    return base * ((1.0 - share) + share * v_dc / p.reference_voltage_v)
+
+
+@jit
+def machine_step(p, x, i0, torque_cmd, omega, v_dc, dt):
+    """Advance one machine one plant step; return (torque, electrical power, loss power).
+
+    ``x[i0:i0+STATE_SIZE]`` is the machine's state block.
+    """
+    t_lim = torque_limit(p, omega, v_dc)
+    t_des = min(max(torque_cmd, -t_lim), t_lim)
+    if p.model == MODEL_PMSM_DQ:
+        torque, p_elec, p_copper = pmsm_step(p.pmsm, x, i0, t_des, omega, v_dc, dt)
+        return torque, p_elec, p_copper
+    torque = lag_step(p.torque_lag, x, i0, t_des)
+    torque = min(max(torque, -t_lim), t_lim)
+    loss = power_loss(p, omega, torque, v_dc)
+    return torque, torque * omega + loss, loss
+
+
+@jit
+def stored_energy(p, x, i0):
+    if p.model == MODEL_PMSM_DQ:
+        return magnetic_energy(p.pmsm, x, i0)
+    return 0.0

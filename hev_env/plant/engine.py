@@ -1,0 +1,95 @@
+"""Engine (MODEL.md §2.1, Eq. 1).
+
+The delivered brake torque follows the demand through a first- or second-order lag. The lag
+acts on the combustion (indicated) torque; friction and pumping losses act at once, so that
+at constant speed ``T_eng = lag(T_eng_des)`` exactly as Eq. 1 writes it, and with fuel cut the
+brake torque settles on the (negative) loss curve. Three states: *off* (fuel cut), *starting*
+(fuel requested, spun up by MG1 but still below the firing speed) and *on*.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._jit import jit
+from .lags import LagParams, lag_step
+from .maps import interp1, interp2
+
+ENGINE_OFF = 0
+ENGINE_STARTING = 1
+ENGINE_ON = 2
+
+FRICTION_FADE_RAD_S = 1.0
+
+
+class EngineParams(NamedTuple):
+    inertia_kg_m2: float  # crankshaft + carrier side, enters J_eng_eff
+    firing_speed_rad_s: float  # fuel is injected only above this speed
+    stall_speed_rad_s: float  # a running engine below this speed stalls
+    max_speed_rad_s: float
+    max_torque_speed_rad_s: np.ndarray
+    max_torque_nm: np.ndarray
+    friction_speed_rad_s: np.ndarray
+    friction_torque_nm: np.ndarray  # magnitude >= 0 of the friction + pumping loss
+    fuel_speed_rad_s: np.ndarray
+    fuel_torque_nm: np.ndarray
+    fuel_rate_kg_s: np.ndarray  # (speed, torque) map of the fuelled engine
+    fuel_lhv_j_per_kg: float
+    torque_lag: LagParams
+
+
+@jit
+def max_torque(p, omega):
+    return interp1(p.max_torque_speed_rad_s, p.max_torque_nm, omega)
+
+
+@jit
+def friction_torque(p, omega):
+    """Friction + pumping loss (>= 0) while the crankshaft turns forwards.
+
+    It fades in over the first rad/s so that a crankshaft resting on the one-way clutch is not
+    kicked back and forth between zero and the full breakaway torque at every step.
+    """
+    if omega <= 0.0:
+        return 0.0
+    return interp1(p.friction_speed_rad_s, p.friction_torque_nm, omega) * min(omega / FRICTION_FADE_RAD_S, 1.0)
+
+
+@jit
+def fuel_rate(p, omega, torque):
+    """Fuel mass flow [kg/s] of the running engine at a brake torque (held at the map's edges)."""
+    return interp2(p.fuel_speed_rad_s, p.fuel_torque_nm, p.fuel_rate_kg_s, omega, torque)
+
+
+@jit
+def next_mode(p, mode, fuel_on, omega):
+    """The off / starting / on state machine; fuel flows only in ENGINE_ON."""
+    if not fuel_on:
+        return ENGINE_OFF
+    if mode == ENGINE_ON and omega >= p.stall_speed_rad_s:
+        return ENGINE_ON
+    if omega >= p.firing_speed_rad_s:
+        return ENGINE_ON
+    return ENGINE_STARTING
+
+
+@jit
+def engine_step(p, x, i_lag, mode, torque_cmd, omega):
+    """Advance the torque lag one step; return (brake torque, fuel rate kg/s).
+
+    ``torque_cmd`` is the demanded brake torque T_eng_des; it is clipped to
+    [0, T_max(omega)] while the engine runs, and the combustion torque demand is zero otherwise.
+    """
+    t_fric = friction_torque(p, omega)
+    if mode == ENGINE_ON:
+        t_des = min(max(torque_cmd, 0.0), max_torque(p, omega))
+        if omega >= p.max_speed_rad_s:  # rev limiter: cut combustion torque at the top speed
+            t_des = 0.0
+        indicated_des = t_des + t_fric
+    else:
+        indicated_des = 0.0
+    indicated = lag_step(p.torque_lag, x, i_lag, indicated_des)
+    brake_torque = indicated - t_fric
+    if mode == ENGINE_ON:
+        return brake_torque, fuel_rate(p, omega, max(brake_torque, 0.0))
+    return brake_torque, 0.0

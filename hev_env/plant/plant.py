@@ -1,0 +1,264 @@
+"""The plant as a Python object: numeric parameters for the compiled core, state, and runs.
+
+:func:`build_plant_params` turns validated :class:`~hev_env.params.Vehicle` parameters into
+the NamedTuples the compiled code reads (SI units, lags discretised at the plant step).
+:class:`Plant` holds one plant's state and energy books and advances it from actuator commands.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping, NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from ..params import LagConfig, MachineConfig, Vehicle, load_vehicle
+from . import layout as L
+from .battery import KELVIN, BatteryParams, open_circuit_voltage
+from .brakes import BrakeParams
+from .clutches import GeneratorBrakeParams
+from .core import advance, stored_mechanical_energy
+from .driveline import DrivelineParams
+from .electric_machine import MODEL_EMPIRICAL, MODEL_PMSM_DQ, MachineParams
+from .engine import ENGINE_OFF, EngineParams
+from .lags import LagParams, discretise_lag
+from .maps import as_axis
+from .planetary import PlanetaryParams, make_planetary
+from .pmsm import PmsmParams
+from .road_load import RoadLoadParams
+
+RPM = np.pi / 30.0  # rad/s per rpm
+
+#: Plant step chosen by the convergence study (README, scripts/convergence_study.py).
+DEFAULT_DT_S = 0.001
+
+
+class PlantParams(NamedTuple):
+    engine: EngineParams
+    mg1: MachineParams
+    mg2: MachineParams
+    planetary: PlanetaryParams
+    gen_brake: GeneratorBrakeParams
+    brakes: BrakeParams
+    battery: BatteryParams
+    driveline: DrivelineParams
+    road: RoadLoadParams
+    translating_mass_kg: float  # test mass plus the rear wheels' rotational inertia
+
+
+def _lag(cfg: LagConfig, dt: float) -> LagParams:
+    return discretise_lag(cfg.order, dt, cfg.time_constant_s, cfg.damping_ratio, cfg.natural_frequency_rad_s)
+
+
+def _machine(cfg: MachineConfig, dt: float) -> MachineParams:
+    q = cfg.pmsm
+    if q is None:  # placeholder numbers of the right types: never read by the empirical model
+        pmsm = PmsmParams(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1)
+    else:
+        pmsm = PmsmParams(float(q.pole_pairs), q.stator_resistance_ohm, q.d_inductance_h, q.q_inductance_h,
+                          q.pm_flux_linkage_wb, q.max_current_a, q.current_bandwidth_rad_s,
+                          max(1, int(round(dt / q.electrical_step_s))))
+    return MachineParams(
+        model=MODEL_PMSM_DQ if cfg.model == "pmsm_dq" else MODEL_EMPIRICAL,
+        inertia_kg_m2=cfg.inertia_kg_m2,
+        max_speed_rad_s=cfg.max_speed_rpm * RPM,
+        reference_voltage_v=cfg.reference_voltage_v,
+        envelope_speed_rad_s=as_axis(cfg.torque_envelope.x * RPM),
+        envelope_torque_nm=as_axis(cfg.torque_envelope.y),
+        loss_speed_rad_s=as_axis(cfg.loss_map.x * RPM),
+        loss_torque_nm=as_axis(cfg.loss_map.y),
+        loss_w=as_axis(cfg.loss_map.z),
+        switching_loss_share=cfg.switching_loss_share,
+        torque_lag=_lag(cfg.torque_lag, dt),
+        pmsm=pmsm,
+    )
+
+
+def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> PlantParams:
+    """Numeric parameters of ``vehicle`` for the compiled plant at the step ``dt_s``."""
+    e, tr, wt, body, bat = vehicle.engine, vehicle.transmission, vehicle.wheels, vehicle.vehicle, vehicle.battery
+    engine = EngineParams(
+        inertia_kg_m2=e.inertia_kg_m2,
+        firing_speed_rad_s=e.firing_speed_rpm * RPM,
+        stall_speed_rad_s=e.stall_speed_rpm * RPM,
+        max_speed_rad_s=e.max_speed_rpm * RPM,
+        max_torque_speed_rad_s=as_axis(e.max_torque.x * RPM),
+        max_torque_nm=as_axis(e.max_torque.y),
+        friction_speed_rad_s=as_axis(e.friction_torque.x * RPM),
+        friction_torque_nm=as_axis(e.friction_torque.y),
+        fuel_speed_rad_s=as_axis(e.fuel_map.x * RPM),
+        fuel_torque_nm=as_axis(e.fuel_map.y),
+        fuel_rate_kg_s=as_axis(e.fuel_map.z * 1e-3),
+        fuel_lhv_j_per_kg=e.fuel_lhv_mj_per_kg * 1e6,
+        torque_lag=_lag(e.torque_lag, dt_s),
+    )
+    k_r = 1.0 / tr.motor_to_ring_ratio
+    planetary = make_planetary(
+        rho=tr.rho,
+        k_r=k_r,
+        drive_ratio=1.0 / (tr.motor_to_ring_ratio * tr.ring_to_axle_ratio),
+        j_eng_carrier=e.inertia_kg_m2 + tr.carrier_inertia_kg_m2,
+        j_gen_sun=vehicle.mg1.inertia_kg_m2 + tr.sun_inertia_kg_m2,
+        j_mot_lumped=vehicle.mg2.inertia_kg_m2 + tr.ring_side_inertia_kg_m2 * k_r * k_r,
+    )
+    gb = vehicle.generator_brake
+    gen_brake = GeneratorBrakeParams(
+        capacity_nm=gb.capacity_nm,
+        friction_slip_rad_s=as_axis(gb.friction_factor.x * RPM),
+        friction_factor=as_axis(gb.friction_factor.y),
+        engage_lag=discretise_lag(1, dt_s, gb.engage_time_constant_s),
+    )
+    brakes = BrakeParams(vehicle.brakes.front_share, vehicle.brakes.max_torque_nm, _lag(vehicle.brakes.lag, dt_s))
+    t_ref_k = bat.reference_temp_c + KELVIN
+    battery = BatteryParams(
+        capacity_ah=bat.capacity_ah,
+        ocv_soc=as_axis(bat.open_circuit_voltage.x),
+        ocv_v=as_axis(bat.open_circuit_voltage.y),
+        ocv_temp_coeff_v_per_k=bat.ocv_temp_coeff_v_per_k,
+        resistance_soc=as_axis(bat.internal_resistance.x),
+        resistance_discharge_ohm=as_axis(bat.internal_resistance["discharge_ohm"]),
+        resistance_charge_ohm=as_axis(bat.internal_resistance["charge_ohm"]),
+        resistance_activation_k=bat.resistance_activation_k,
+        reference_temp_k=t_ref_k,
+        rc_resistance_ohm=bat.rc_resistance_ohm,
+        rc_capacitance_f=bat.rc_capacitance_f,
+        heat_capacity_j_per_k=bat.heat_capacity_j_per_k,
+        cooling_w_per_k=bat.cooling_w_per_k,
+        accessory_power_w=bat.accessory_power_w,
+        discharge_power_max_w=bat.discharge_power_max_w,
+        charge_power_max_w=bat.charge_power_max_w,
+        limit_soc=as_axis(bat.power_limit_vs_soc.x),
+        discharge_limit_factor_soc=as_axis(bat.power_limit_vs_soc["discharge_factor"]),
+        charge_limit_factor_soc=as_axis(bat.power_limit_vs_soc["charge_factor"]),
+        limit_temp_k=as_axis(bat.power_limit_vs_temp.x + KELVIN),
+        limit_factor_temp=as_axis(bat.power_limit_vs_temp.y),
+    )
+    driveline = DrivelineParams(
+        shaft_stiffness_nm_per_rad=vehicle.half_shafts.stiffness_nm_per_rad,
+        shaft_damping_nm_s_per_rad=vehicle.half_shafts.damping_nm_s_per_rad,
+        wheel_radius_m=wt.rolling_radius_m,
+        front_wheel_inertia_kg_m2=wt.front_wheel_inertia_kg_m2,
+        rear_wheels_inertia_kg_m2=2.0 * wt.rear_wheel_inertia_kg_m2,
+        wheelbase_m=body.wheelbase_m,
+        cg_height_m=body.cg_height_m,
+        front_static_load_share=body.front_static_load_share,
+        tyre_b=wt.magic_formula_b,
+        tyre_c=wt.magic_formula_c,
+        tyre_e=wt.magic_formula_e,
+        relaxation_length_m=wt.relaxation_length_m,
+        low_speed_damping_n_s_per_m=wt.low_speed_damping_n_s_per_m,
+        low_speed_damping_fade_m_s=wt.low_speed_damping_fade_m_s,
+    )
+    road = RoadLoadParams(
+        mass_kg=body.test_mass_kg,
+        air_density_kg_m3=body.air_density_kg_m3,
+        drag_coefficient=body.drag_coefficient,
+        frontal_area_m2=body.frontal_area_m2,
+        rolling_coeff=body.rolling_coeff,
+        rolling_speed_coeff_s_per_m=body.rolling_speed_coeff_s_per_m,
+        rolling_constant=body.rolling_constant,
+        surface_rolling_coeff=body.surface_rolling_coeff,
+        b0_n=body.b0_n,
+        b1_n_per_m_s=body.b1_n_per_m_s,
+        b2_n_per_m2_s2=body.b2_n_per_m2_s2,
+    )
+    m_eff = body.test_mass_kg + driveline.rear_wheels_inertia_kg_m2 / wt.rolling_radius_m**2
+    return PlantParams(engine, _machine(vehicle.mg1, dt_s), _machine(vehicle.mg2, dt_s), planetary, gen_brake,
+                       brakes, battery, driveline, road, m_eff)
+
+
+class Plant:
+    """One power-split plant: parameters, state and energy books, advanced at a fixed step.
+
+    >>> plant = Plant("escape_hybrid_2005")
+    >>> plant.reset(soc=0.6)
+    >>> trace = plant.run({"mg2_torque_nm": 100.0}, duration_s=5.0)   # doctest: +SKIP
+    """
+
+    def __init__(self, vehicle: Vehicle | str = "escape_hybrid_2005", dt_s: float = DEFAULT_DT_S,
+                 overrides: Mapping | None = None):
+        if not (np.isfinite(dt_s) and 1e-5 <= dt_s <= 0.02):
+            raise ValueError(f"plant step dt_s = {dt_s!r} is not allowed: expected 1e-5 <= dt_s <= 0.02 s")
+        self.vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
+        self.dt_s = float(dt_s)
+        self.params = build_plant_params(self.vehicle, self.dt_s)
+        self.state = np.zeros(L.STATE_SIZE)
+        self.books = np.zeros(L.BOOK_SIZE)
+        self.reset()
+
+    # --- state ---------------------------------------------------------------------------------
+    def reset(self, soc: float = 0.6, speed_mps: float = 0.0, battery_temp_c: float = 25.0,
+              engine_speed_rpm: float = 0.0) -> None:
+        """Start from rest (or rolling at ``speed_mps`` with the wheels and MG2 in step)."""
+        bat = self.vehicle.battery
+        if not (bat.soc_min <= soc <= bat.soc_max):
+            raise ValueError(f"soc = {soc!r} is not allowed: expected {bat.soc_min:g} <= soc <= {bat.soc_max:g} for {self.vehicle.name}")
+        p = self.params
+        x = np.zeros(L.STATE_SIZE)
+        wheel = speed_mps / p.driveline.wheel_radius_m
+        x[L.S_SPEED] = speed_mps
+        x[L.S_OMEGA_WR] = x[L.S_OMEGA_WL] = wheel
+        x[L.S_OMEGA_MOT] = wheel / p.planetary.drive_ratio
+        x[L.S_OMEGA_ENG] = engine_speed_rpm * RPM
+        x[L.S_ENG_MODE] = ENGINE_OFF
+        x[L.S_SOC] = soc
+        x[L.S_BATT_TEMP] = battery_temp_c + KELVIN
+        x[L.S_V_TERM] = open_circuit_voltage(p.battery, soc, x[L.S_BATT_TEMP])
+        self.state = x
+        self.books = np.zeros(L.BOOK_SIZE)
+        self.books[L.B_STORED_INITIAL] = stored_mechanical_energy(p, x)
+
+    # --- running -------------------------------------------------------------------------------
+    def advance(self, commands: np.ndarray, env: np.ndarray, steps_per_row: int) -> np.ndarray:
+        """Low-level run: ``commands`` (n, COMMAND_SIZE) and ``env`` (n, ENV_SIZE) rows, each
+        held for ``steps_per_row`` plant steps; returns the (n, OUTPUT_SIZE) outputs."""
+        commands = np.ascontiguousarray(commands, dtype=np.float64)
+        env = np.ascontiguousarray(env, dtype=np.float64)
+        outputs = np.full((commands.shape[0], L.OUTPUT_SIZE), np.nan)
+        done = advance(self.params, self.state, self.books, commands, env, int(steps_per_row), self.dt_s, outputs)
+        if done < commands.shape[0]:
+            t = outputs[done, L.O_TIME]
+            raise FloatingPointError(f"plant state became non-finite at t = {t:.3f} s (row {done}); the commands or parameters drive it outside its valid range")
+        return outputs
+
+    def run(self, commands: Mapping[str, float | np.ndarray], duration_s: float, sample_dt_s: float | None = None,
+            grade: float = 0.0, mu_road: float = 1.0, ambient_temp_c: float = 25.0) -> pd.DataFrame:
+        """Run for ``duration_s`` with commands held or given per sample; return the trace.
+
+        ``commands`` maps command names (``layout.COMMAND_NAMES``) to a constant or to an
+        array with one value per sample of ``sample_dt_s`` (default: every plant step).
+        """
+        sample = self.dt_s if sample_dt_s is None else sample_dt_s
+        steps = int(round(sample / self.dt_s))
+        if steps < 1 or abs(steps * self.dt_s - sample) > 1e-9:
+            raise ValueError(f"sample_dt_s = {sample!r} must be a whole multiple of the plant step {self.dt_s}")
+        n = int(round(duration_s / sample))
+        cmd = np.zeros((n, L.COMMAND_SIZE))
+        for name, value in commands.items():
+            if name not in L.COMMAND_NAMES:
+                raise KeyError(f"unknown command {name!r}; allowed: {', '.join(L.COMMAND_NAMES)}")
+            cmd[:, L.COMMAND_NAMES.index(name)] = value
+        env = np.empty((n, L.ENV_SIZE))
+        env[:, L.E_GRADE] = grade
+        env[:, L.E_MU_ROAD] = mu_road
+        env[:, L.E_AMBIENT_K] = ambient_temp_c + KELVIN
+        return pd.DataFrame(self.advance(cmd, env, steps), columns=list(L.OUTPUT_NAMES))
+
+    # --- energy books (MODEL.md §7) --------------------------------------------------------------
+    def stored_energy_j(self) -> float:
+        return float(stored_mechanical_energy(self.params, self.state))
+
+    def energy_balance(self) -> dict:
+        """The energy books since reset [J], with the residual and the throughput.
+
+        residual = fuel + battery chemical - sum of sinks - (stored now - stored at reset);
+        throughput = sum of |sinks| + |change of stored energy|.
+        """
+        b = dict(zip(L.BOOK_NAMES, map(float, self.books)))
+        stored_change = self.stored_energy_j() - b["stored_initial"]
+        sinks = sum(self.books[i] for i in L.SINK_BOOKS)
+        residual = b["fuel_chemical"] + b["battery_chemical"] - sinks - stored_change
+        throughput = float(np.abs(self.books[list(L.SINK_BOOKS)]).sum() + abs(stored_change))
+        b.update(stored_change=stored_change, residual=float(residual), throughput=throughput,
+                 residual_fraction=float(residual / throughput) if throughput > 0 else 0.0)
+        return b

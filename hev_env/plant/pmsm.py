@@ -1,0 +1,131 @@
+"""PMSM dq model of an electric machine (MODEL.md §2.2, Eq. 2-8).
+
+    V_d = R_s I_d + L_d dI_d/dt - n_p omega_m L_q I_q
+    V_q = R_s I_q + L_q dI_q/dt + n_p omega_m L_d I_d + n_p omega_m psi_PM
+    T_m = 1.5 n_p (psi_PM I_q + (L_d - L_q) I_d I_q)
+    P_e = 1.5 (V_d I_d + V_q I_q),   omega_e = n_p omega_m,   d theta_e/dt = omega_e
+
+It is sub-stepped at its own electrical step inside one plant step, with the rotor speed held
+over the plant step. V_d, V_q come from a current controller that tracks the torque command:
+with ``current_bandwidth_rad_s = 0`` a steady-state (lookup) controller applies the voltages
+that hold the reference currents, so the currents reach them with the machine's own electrical
+time constants L_d/R_s and L_q/R_s; with a bandwidth it is a PI controller with decoupling,
+tuned by pole-zero cancellation so the current loop is first order with 1/bandwidth. Either way
+the voltage vector is limited to the DC bus (space-vector modulation, |V| <= V_dc/sqrt(3)), and
+above base speed a field-weakening feed-forward asks for negative I_d.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._jit import jit
+
+# Offsets of the dq states inside a machine's state block (after the two lag states).
+I_D = 2
+I_Q = 3
+THETA_E = 4
+INT_D = 5
+INT_Q = 6
+
+SQRT3 = np.sqrt(3.0)
+VOLTAGE_MARGIN = 0.95  # field weakening keeps 5% of the bus voltage for the current loop
+
+
+class PmsmParams(NamedTuple):
+    pole_pairs: float  # n_p
+    stator_resistance_ohm: float  # R_s
+    d_inductance_h: float  # L_d
+    q_inductance_h: float  # L_q
+    pm_flux_linkage_wb: float  # psi_PM
+    max_current_a: float  # peak phase current
+    current_bandwidth_rad_s: float  # 0: steady-state (lookup) voltage controller
+    substeps: int  # electrical steps per plant step
+
+
+@jit
+def torque_from_currents(q, i_d, i_q):
+    return 1.5 * q.pole_pairs * (q.pm_flux_linkage_wb * i_q + (q.d_inductance_h - q.q_inductance_h) * i_d * i_q)
+
+
+@jit
+def current_references(q, torque_ref, omega_e, v_dc):
+    """(I_d, I_q) references for a torque: I_d = 0 below base speed, field weakening above."""
+    v_max = VOLTAGE_MARGIN * v_dc / SQRT3
+    psi = q.pm_flux_linkage_wb
+    i_d = 0.0
+    i_q = 0.0
+    for _ in range(3):  # a fixed-point pass: I_q for the torque at this I_d, then I_d for the voltage
+        i_q = torque_ref / (1.5 * q.pole_pairs * (psi + (q.d_inductance_h - q.q_inductance_h) * i_d))
+        w = abs(omega_e)
+        if w > 1e-9:
+            flux_q = q.q_inductance_h * i_q
+            room = (v_max / w) ** 2 - flux_q * flux_q
+            i_d_fw = (np.sqrt(max(room, 0.0)) - psi) / q.d_inductance_h
+            i_d = min(0.0, i_d_fw)
+        i_d = max(i_d, -q.max_current_a)
+    i_q_max = np.sqrt(max(q.max_current_a**2 - i_d * i_d, 0.0))
+    i_q = min(max(i_q, -i_q_max), i_q_max)
+    return i_d, i_q
+
+
+@jit
+def pmsm_step(q, x, i0, torque_ref, omega_m, v_dc, dt):
+    """Advance the dq currents over one plant step; return (mean torque, mean P_e, mean copper loss)."""
+    n = q.substeps
+    h = dt / n
+    r = q.stator_resistance_ohm
+    ld = q.d_inductance_h
+    lq = q.q_inductance_h
+    psi = q.pm_flux_linkage_wb
+    omega_e = q.pole_pairs * omega_m
+    v_lim = v_dc / SQRT3
+    i_d_ref, i_q_ref = current_references(q, torque_ref, omega_e, v_dc)
+    bw = q.current_bandwidth_rad_s
+    i_d = x[i0 + I_D]
+    i_q = x[i0 + I_Q]
+    torque_sum = 0.0
+    power_sum = 0.0
+    copper_sum = 0.0
+    for _ in range(n):
+        e_d = i_d_ref - i_d
+        e_q = i_q_ref - i_q
+        # decoupling (speed voltage) feed-forward, plus the resistive drop or a PI on the error
+        v_d = -omega_e * lq * i_q
+        v_q = omega_e * (ld * i_d + psi)
+        if bw > 0.0:
+            v_d += bw * ld * e_d + bw * r * x[i0 + INT_D]
+            v_q += bw * lq * e_q + bw * r * x[i0 + INT_Q]
+        else:
+            v_d += r * i_d_ref
+            v_q += r * i_q_ref
+        mag = np.sqrt(v_d * v_d + v_q * v_q)
+        saturated = mag > v_lim
+        if saturated:
+            v_d *= v_lim / mag
+            v_q *= v_lim / mag
+        elif bw > 0.0:  # anti-windup: integrate only while the voltage is not limited
+            x[i0 + INT_D] += e_d * h
+            x[i0 + INT_Q] += e_q * h
+        # Eq. 2-3, implicit in the resistive term (stable at any electrical step)
+        i_d_new = (i_d + h / ld * (v_d + omega_e * lq * i_q)) / (1.0 + h * r / ld)
+        i_q_new = (i_q + h / lq * (v_q - omega_e * ld * i_d - omega_e * psi)) / (1.0 + h * r / lq)
+        i_d_mid = 0.5 * (i_d + i_d_new)
+        i_q_mid = 0.5 * (i_q + i_q_new)
+        power_sum += 1.5 * (v_d * i_d_mid + v_q * i_q_mid)
+        copper_sum += 1.5 * r * (i_d_mid * i_d_mid + i_q_mid * i_q_mid)
+        i_d = i_d_new
+        i_q = i_q_new
+        torque_sum += torque_from_currents(q, i_d, i_q)
+    x[i0 + I_D] = i_d
+    x[i0 + I_Q] = i_q
+    x[i0 + THETA_E] = (x[i0 + THETA_E] + omega_e * dt) % (2.0 * np.pi)
+    return torque_sum / n, power_sum / n, copper_sum / n
+
+
+@jit
+def magnetic_energy(q, x, i0):
+    """Energy stored in the stator inductances, 1.5 * (L_d I_d^2 + L_q I_q^2) / 2."""
+    i_d = x[i0 + I_D]
+    i_q = x[i0 + I_Q]
+    return 0.75 * (q.d_inductance_h * i_d * i_d + q.q_inductance_h * i_q * i_q)

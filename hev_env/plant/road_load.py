@@ -1,0 +1,60 @@
+"""Vehicle road load (MODEL.md §4, Eq. 38-42).
+
+    F_resist = F_aero + F_roll + F_grade + F_other
+    F_aero   = 0.5 rho_air C_d A_f V^2
+    F_roll   = g (mu_roll + mu_surface) M cos(grade) (k_v |V| + C_v)
+    F_grade  = g M sin(grade)
+    F_other  = b0 + b1 V + b2 V^2                       (calibration correction)
+
+Resistive forces oppose motion. The paper's road-surface term is taken, as MODEL.md says, as a
+small rolling coefficient of the surface (``mu_surface``, default 0). The forces are returned in
+two groups: the *Coulomb* group (rolling, b0), which is static friction at rest and never pushes
+a stopped car, and the *viscous* group (aero, b1, b2), which vanishes with V. Grade is a real
+force and can roll a car backwards.
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ._jit import jit
+
+GRAVITY_M_S2 = 9.80665
+
+
+class RoadLoadParams(NamedTuple):
+    mass_kg: float  # M, test mass
+    air_density_kg_m3: float
+    drag_coefficient: float
+    frontal_area_m2: float
+    rolling_coeff: float  # mu_roll
+    rolling_speed_coeff_s_per_m: float  # k_v
+    rolling_constant: float  # C_v
+    surface_rolling_coeff: float  # mu_surface
+    b0_n: float
+    b1_n_per_m_s: float
+    b2_n_per_m2_s2: float
+
+
+@jit
+def coulomb_force(p, speed, grade):
+    """Magnitude of the rolling + b0 force (>= 0); it opposes motion or holds the car."""
+    f_roll = (GRAVITY_M_S2 * (p.rolling_coeff + p.surface_rolling_coeff) * p.mass_kg * np.cos(grade)
+              * (p.rolling_speed_coeff_s_per_m * abs(speed) + p.rolling_constant))
+    return max(f_roll + p.b0_n, 0.0)
+
+
+@jit
+def aero_force(p, speed):
+    return 0.5 * p.air_density_kg_m3 * p.drag_coefficient * p.frontal_area_m2 * speed * abs(speed)
+
+
+@jit
+def other_viscous_force(p, speed):
+    """The b1 V + b2 V^2 part of F_other, signed against the motion."""
+    return p.b1_n_per_m_s * speed + p.b2_n_per_m2_s2 * speed * abs(speed)
+
+
+@jit
+def grade_force(p, grade):
+    return GRAVITY_M_S2 * p.mass_kg * np.sin(grade)

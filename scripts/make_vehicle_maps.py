@@ -1,0 +1,117 @@
+"""Derive the engine and machine maps of the shipped vehicle files from public data.
+
+    python scripts/make_vehicle_maps.py prius_2010       # prints the YAML map blocks
+    python scripts/make_vehicle_maps.py escape_hybrid_2005
+
+Source: scripts/data/prius_2010_public_maps.json, a transcription of the 2010 Prius engine
+BSFC map (Engine_2rz_0410.m) and ORNL-derived motor efficiency map (Motor_int.m) from the
+public repository huckl3b3rry87/Powertrain-Design2 (commit in the JSON). The file's own notes
+list its placeholders; this script keeps only the measured region and states every fill-in:
+
+* Fuel map: fuel rate = BSFC x power where torque >= 40 N m (the 0 and 10-30 N m columns
+  of the source are placeholders or non-monotonic). Below 40 N m the fuel rate follows the
+  Willans line from the 40 N m point down to the zero-torque fuel, which is the friction power
+  over the marginal efficiency fitted on 40-150 N m, so map and friction curve agree at T = 0.
+* Friction: FMEP = 0.55 + 0.10 (N/1000) + 0.025 (N/1000)^2 bar (EST, a typical modern
+  four-cylinder), T_f = FMEP V_d / (4 pi).
+* Machine losses: loss = T omega (1/eta - 1) on the motoring map; the 0 rpm row (placeholder
+  0.2) takes the 500 rpm losses (at stall the loss is copper loss, independent of speed); the
+  0 N m column is extrapolated linearly from 10 and 20 N m. Losses are taken equal when
+  generating.
+* Escape Hybrid (no public maps): the same maps scaled, as ADVISOR scales components: engine
+  torque by displacement 2261/1797, speed axis extended to 6000 rpm holding the 5200 rpm BSFC
+  row; MG2 and MG1 torque and loss by their peak torque over the source's 200 N m.
+"""
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+DATA = json.loads((Path(__file__).parent / "data" / "prius_2010_public_maps.json").read_text())
+MEASURED_FROM_NM = 40.0
+
+
+def friction_torque_nm(speed_rpm, displacement_l):
+    n = np.asarray(speed_rpm) / 1000.0
+    fmep_pa = (0.55 + 0.10 * n + 0.025 * n * n) * 1e5
+    return fmep_pa * displacement_l * 1e-3 / (4.0 * np.pi)
+
+
+def engine_maps(displacement_l, torque_scale, extend_to_rpm=None):
+    e = DATA["engine"]
+    speed = np.array(e["speed_rpm"][1:], float)  # drop the 0 rpm row (not physical)
+    torque_src = np.array(e["torque_nm"], float)
+    bsfc = np.array(e["bsfc_g_per_kwh"], float)[1:]
+    keep = torque_src >= MEASURED_FROM_NM
+    t_meas = torque_src[keep] * torque_scale
+    bsfc = bsfc[:, keep]
+    if extend_to_rpm:
+        extra = np.arange(speed[-1] + 200.0, extend_to_rpm + 1.0, 200.0)
+        speed = np.concatenate([speed, extra])
+        bsfc = np.vstack([bsfc, np.repeat(bsfc[-1:], extra.size, axis=0)])
+    omega = speed * np.pi / 30.0
+    fuel_meas = bsfc * t_meas[None, :] * omega[:, None] / 3.6e6  # g/s
+    lhv_j_per_g = 42.6e3
+    fill = np.arange(0.0, t_meas[0], 10.0 * torque_scale)
+    torque = np.concatenate([fill, t_meas])
+    fuel = np.zeros((speed.size, torque.size))
+    t_f = friction_torque_nm(speed, displacement_l)
+    for i in range(speed.size):
+        slope = np.polyfit(t_meas, fuel_meas[i], 1)[0]  # g/s per N m: 1 / marginal efficiency
+        f0 = min(slope * t_f[i], fuel_meas[i, 0])  # friction power at the marginal efficiency
+        fuel[i, : fill.size] = f0 + (fuel_meas[i, 0] - f0) * fill / t_meas[0]
+        fuel[i, fill.size:] = fuel_meas[i]
+    eff_peak = (torque[None, :] * omega[:, None] / (fuel * lhv_j_per_g + 1e-12)).max()
+    return speed, torque, fuel, t_f, eff_peak
+
+
+def machine_losses(torque_scale):
+    m = DATA["motor"]
+    speed = np.array(m["speed_rpm"], float)
+    torque = np.array(m["torque_nm"], float)
+    eta = np.array(m["efficiency"], float)
+    omega = speed * np.pi / 30.0
+    loss = torque[None, :] * omega[:, None] * (1.0 / eta - 1.0)
+    loss[0] = loss[1]
+    loss[:, 0] = np.maximum(2.0 * loss[:, 1] - loss[:, 2], 0.0)
+    return speed, torque * torque_scale, loss * torque_scale
+
+
+def flow(a, digits=4):
+    a = np.asarray(a, float)
+    if a.ndim == 1:
+        return "[" + ", ".join(f"{v:.{digits}g}" for v in a) + "]"
+    return "\n" + "\n".join("      - " + flow(row, digits) for row in a)
+
+
+def main(name):
+    if name == "prius_2010":
+        speed, torque, fuel, t_f, eff = engine_maps(1.797, 1.0)
+        mg = {"mg1": 0.7, "mg2": 1.0}
+    elif name == "escape_hybrid_2005":
+        speed, torque, fuel, t_f, eff = engine_maps(2.261, 2261.0 / 1797.0, extend_to_rpm=6000)
+        mg = {"mg1": 75.0 / 200.0, "mg2": 250.0 / 200.0}
+    else:
+        raise SystemExit(f"unknown vehicle {name!r}")
+    print(f"# peak brake efficiency of this fuel map: {eff:.3f} (LHV 42.6 MJ/kg)")
+    print("engine:")
+    print("  friction_torque:")
+    print(f"    speed_rpm: {flow(speed)}")
+    print(f"    torque_nm: {flow(t_f)}")
+    print("  fuel_map:")
+    print(f"    speed_rpm: {flow(speed)}")
+    print(f"    torque_nm: {flow(torque)}")
+    print(f"    fuel_rate_g_per_s: {flow(fuel)}")
+    for key, scale in mg.items():
+        s, t, loss = machine_losses(scale)
+        print(f"{key}:")
+        print("  loss_map:")
+        print(f"    speed_rpm: {flow(s)}")
+        print(f"    torque_nm: {flow(t)}")
+        print(f"    loss_w: {flow(loss)}")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "prius_2010")
