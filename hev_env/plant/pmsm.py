@@ -55,7 +55,7 @@ def current_references(q, torque_ref, omega_e, v_dc):
     psi = q.pm_flux_linkage_wb
     i_d = 0.0
     i_q = 0.0
-    for _ in range(3):  # a fixed-point pass: I_q for the torque at this I_d, then I_d for the voltage
+    for _ in range(4):  # fixed-point passes: I_q for the torque at this I_d, then I_d for the voltage
         i_q = torque_ref / (1.5 * q.pole_pairs * (psi + (q.d_inductance_h - q.q_inductance_h) * i_d))
         w = abs(omega_e)
         if w > 1e-9:
@@ -64,6 +64,7 @@ def current_references(q, torque_ref, omega_e, v_dc):
             i_d_fw = (np.sqrt(max(room, 0.0)) - psi) / q.d_inductance_h
             i_d = min(0.0, i_d_fw)
         i_d = max(i_d, -q.max_current_a)
+    i_q = torque_ref / (1.5 * q.pole_pairs * (psi + (q.d_inductance_h - q.q_inductance_h) * i_d))
     i_q_max = np.sqrt(max(q.max_current_a**2 - i_d * i_d, 0.0))
     i_q = min(max(i_q, -i_q_max), i_q_max)
     return i_d, i_q
@@ -107,9 +108,16 @@ def pmsm_step(q, x, i0, torque_ref, omega_m, v_dc, dt):
         elif bw > 0.0:  # anti-windup: integrate only while the voltage is not limited
             x[i0 + INT_D] += e_d * h
             x[i0 + INT_Q] += e_q * h
-        # Eq. 2-3, implicit in the resistive term (stable at any electrical step)
-        i_d_new = (i_d + h / ld * (v_d + omega_e * lq * i_q)) / (1.0 + h * r / ld)
-        i_q_new = (i_q + h / lq * (v_q - omega_e * ld * i_d - omega_e * psi)) / (1.0 + h * r / lq)
+        # Eq. 2-3 by backward Euler, the 2x2 system solved exactly: stable at any speed and step
+        a11 = ld / h + r
+        a12 = -omega_e * lq
+        a21 = omega_e * ld
+        a22 = lq / h + r
+        rhs_d = ld / h * i_d + v_d
+        rhs_q = lq / h * i_q + v_q - omega_e * psi
+        det = a11 * a22 - a12 * a21
+        i_d_new = (a22 * rhs_d - a12 * rhs_q) / det
+        i_q_new = (a11 * rhs_q - a21 * rhs_d) / det
         i_d_mid = 0.5 * (i_d + i_d_new)
         i_q_mid = 0.5 * (i_q + i_q_new)
         power_sum += 1.5 * (v_d * i_d_mid + v_q * i_q_mid)
