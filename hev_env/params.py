@@ -145,7 +145,7 @@ class Transmission:
 
 @dataclass(frozen=True, kw_only=True)
 class GeneratorBrakeConfig:
-    capacity_nm: float = positive()
+    capacity_nm: float = non_negative()  # 0: no generator brake (THS-II)
     friction_factor: CurveData = spec(Curve("slip_rpm", ("factor",), x_lo=0.0, y_lo=0.0, y_hi=1.0))
     engage_time_constant_s: float = non_negative()
     engage_max_slip_rpm: float = positive()

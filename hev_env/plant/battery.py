@@ -67,6 +67,13 @@ def power_limits(p, soc, temp_k):
 
 
 @jit
+def max_discharge_power(p, soc, v_rc, temp_k):
+    """The battery's maximum-power point E^2/(4R) at its terminals [W] (E = OCV - V_rc)."""
+    e = open_circuit_voltage(p, soc, temp_k) - v_rc
+    return e * e / (4.0 * internal_resistance(p, soc, temp_k, True))
+
+
+@jit
 def current_from_power(ocv_minus_vrc, resistance, power):
     """Physical root of R I^2 - E I + P = 0; returns (current, feasible).
 

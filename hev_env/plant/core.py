@@ -17,11 +17,11 @@ step, new velocities, then new positions from the new velocities):
 import numpy as np
 
 from ._jit import jit
-from .battery import battery_step, power_limits
+from .battery import battery_step, max_discharge_power, power_limits
 from .brakes import brake_step
 from .clutches import generator_brake_capacity, solve_clutches
 from .driveline import coulomb_update, front_wheel_load, next_slip, tyre_force
-from .electric_machine import machine_step, stored_energy
+from .electric_machine import limit_to_bus_power, machine_step, stored_energy
 from .engine import ENGINE_ON, engine_step, next_mode
 from .layout import (
     B_AERO, B_BATT_CHEM, B_BATT_LOSS, B_ACCESSORY, B_BRAKES, B_DAMPING, B_ENGINE_LOSS, B_FUEL,
@@ -96,6 +96,10 @@ def plant_step(p, x, books, cmd, env, dt, out):
     t_eng, fuel = engine_step(p.engine, x, S_ENG_LAG, mode, cmd[C_ENGINE_TORQUE], w_eng)
     t_gen, p_gen, loss_gen = machine_step(p.mg1, x, S_MG1, cmd[C_MG1_TORQUE], w_gen, v_bus, dt)
     t_mot, p_mot, loss_mot = machine_step(p.mg2, x, S_MG2, cmd[C_MG2_TORQUE], w_mot, v_bus, dt)
+    # the machines cannot draw more than the battery's maximum-power point (less the accessories)
+    bus_available = 0.999 * max_discharge_power(p.battery, x[S_SOC], x[S_V_RC], x[S_BATT_TEMP]) - p.battery.accessory_power_w
+    t_gen, p_gen, loss_gen, t_mot, p_mot, loss_mot, bus_limited = limit_to_bus_power(
+        p.mg1, t_gen, p_gen, p.mg2, t_mot, p_mot, w_gen, w_mot, v_bus, bus_available)
     gb_capacity = generator_brake_capacity(p.gen_brake, x, S_GB_LAG, cmd[C_GEN_BRAKE], w_gen)
     t_brake_front, t_brake_rear = brake_step(p.brakes, x, S_BRAKE_LAG, cmd[C_BRAKE_TORQUE])
 
@@ -211,7 +215,7 @@ def plant_step(p, x, books, cmd, env, dt, out):
     out[O_DIS_LIMIT] = dis_limit
     out[O_CHG_LIMIT] = chg_limit
     out[O_LIMIT_VIOLATION] = 1.0 if violation else 0.0
-    out[O_POWER_INFEASIBLE] = 0.0 if feasible else 1.0
+    out[O_POWER_INFEASIBLE] = 0.0 if feasible and not bus_limited else 1.0
     out[O_GB_TORQUE] = gb_torque
     out[O_GB_CAPACITY] = gb_capacity
     out[O_GB_LOCKED] = 1.0 if gb_locked else 0.0

@@ -77,6 +77,49 @@ def machine_step(p, x, i0, torque_cmd, omega, v_dc, dt):
 
 
 @jit
+def limit_to_bus_power(m1, t1, p1, m2, t2, p2, omega1, omega2, v_dc, available):
+    """Scale the motoring machines' torque so that the bus draws at most ``available`` [W].
+
+    A battery cannot deliver more than its maximum-power point; past it the bus voltage collapses
+    and the inverters cannot make the torque. Only the empirical model is scaled here (a dq
+    machine draws what its currents draw). Returns the new (t1, p1, loss1, t2, p2, loss2) and
+    whether it limited anything.
+    """
+    loss1 = p1 - t1 * omega1
+    loss2 = p2 - t2 * omega2
+    if p1 + p2 <= available:
+        return t1, p1, loss1, t2, p2, loss2, False
+    scale1 = p1 > 0.0 and m1.model == MODEL_EMPIRICAL
+    scale2 = p2 > 0.0 and m2.model == MODEL_EMPIRICAL
+    if not (scale1 or scale2):
+        return t1, p1, loss1, t2, p2, loss2, False
+    lo = 0.0
+    hi = 1.0
+    for _ in range(30):  # bisection on the torque factor: the bus power rises with it
+        s = 0.5 * (lo + hi)
+        q1 = p1
+        q2 = p2
+        if scale1:
+            q1 = s * t1 * omega1 + power_loss(m1, omega1, s * t1, v_dc)
+        if scale2:
+            q2 = s * t2 * omega2 + power_loss(m2, omega2, s * t2, v_dc)
+        if q1 + q2 > available:
+            hi = s
+        else:
+            lo = s
+    s = lo
+    if scale1:
+        t1 *= s
+        loss1 = power_loss(m1, omega1, t1, v_dc)
+        p1 = t1 * omega1 + loss1
+    if scale2:
+        t2 *= s
+        loss2 = power_loss(m2, omega2, t2, v_dc)
+        p2 = t2 * omega2 + loss2
+    return t1, p1, loss1, t2, p2, loss2, True
+
+
+@jit
 def stored_energy(p, x, i0):
     if p.model == MODEL_PMSM_DQ:
         return magnetic_energy(p.pmsm, x, i0)
