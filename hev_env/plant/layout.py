@@ -72,7 +72,6 @@ O_GB_TORQUE, O_GB_CAPACITY, O_GB_LOCKED, O_OWC_TORQUE, O_OWC_LOCKED = 24, 25, 26
 O_FRONT_BRAKE, O_REAR_BRAKE, O_TYRE_FORCE, O_TYRE_SLIP, O_FRONT_LOAD = 29, 30, 31, 32, 33
 O_MODE, O_NUMERIC_FAULT = 34, 35
 OUTPUT_SIZE = len(OUTPUT_NAMES)
-assert all(O[n] == i for n, i in [("mode", O_MODE), ("numeric_fault", O_NUMERIC_FAULT), ("front_normal_load_n", O_FRONT_LOAD)])
 
 # --- operating modes (MODEL.md §5) ---------------------------------------------------------------
 MODE_EV = 0

@@ -179,7 +179,12 @@ class Plant:
                  overrides: Mapping | None = None):
         if not (np.isfinite(dt_s) and 1e-5 <= dt_s <= 0.02):
             raise ValueError(f"plant step dt_s = {dt_s!r} is not allowed: expected 1e-5 <= dt_s <= 0.02 s")
-        self.vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
+        if isinstance(vehicle, Vehicle):
+            if overrides:
+                raise ValueError("overrides apply to a vehicle loaded by name or path; pass load_vehicle(name, overrides) instead")
+            self.vehicle = vehicle
+        else:
+            self.vehicle = load_vehicle(vehicle, overrides)
         self.dt_s = float(dt_s)
         self.params = build_plant_params(self.vehicle, self.dt_s)
         self.state = np.zeros(L.STATE_SIZE)

@@ -101,3 +101,17 @@ def test_energy_books_close_on_a_mixed_manoeuvre(escape):
     books = plant.energy_balance()
     assert books["fuel_chemical"] > 0 and books["friction_brakes"] > 0
     assert abs(books["residual_fraction"]) < 1e-3
+
+
+def test_output_and_book_indices_match_their_names():
+    from hev_env.plant import layout as L
+
+    names = {"O_TIME": "time_s", "O_SPEED": "speed_mps", "O_WHEEL_TORQUE": "wheel_torque_nm",
+             "O_FUEL_RATE": "fuel_rate_kg_s", "O_SOC": "soc", "O_GB_LOCKED": "gen_brake_locked",
+             "O_OWC_LOCKED": "owc_locked", "O_FRONT_LOAD": "front_normal_load_n", "O_MODE": "mode",
+             "O_NUMERIC_FAULT": "numeric_fault", "O_POWER_INFEASIBLE": "battery_power_infeasible"}
+    for const, name in names.items():
+        assert getattr(L, const) == L.OUTPUT_NAMES.index(name)
+    constants = [v for k, v in vars(L).items() if k.startswith("O_") and k != "O"]
+    assert sorted(constants) == list(range(L.OUTPUT_SIZE))
+    assert L.B["grade"] == L.B_GRADE and L.B["stored_initial"] == L.B_STORED_INITIAL
