@@ -191,9 +191,9 @@ class Section:
         return build(self.cls, value, ctx, key)
 
 
-def spec(kind, default=dataclasses.MISSING, doc: str = ""):
-    """A dataclass field validated by ``kind`` (Number, Choice, Curve, Table or Section)."""
-    return dataclasses.field(default=default, metadata={"spec": kind, "doc": doc})
+def spec(kind, default=dataclasses.MISSING):
+    """A dataclass field validated by ``kind`` (Number, Choice, Text, Curve, Table or Section)."""
+    return dataclasses.field(default=default, metadata={"spec": kind})
 
 
 def number(lo=None, hi=None, *, lo_open=False, hi_open=False, integer=False, default=dataclasses.MISSING):
