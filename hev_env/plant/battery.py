@@ -16,19 +16,17 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import jit
-from .maps import interp1
+from .maps import Curve, interp1
 
 KELVIN = 273.15
 
 
 class BatteryParams(NamedTuple):
     capacity_ah: float
-    ocv_soc: np.ndarray
-    ocv_v: np.ndarray  # at the reference temperature
+    ocv: Curve  # V over SOC, at the reference temperature
     ocv_temp_coeff_v_per_k: float
-    resistance_soc: np.ndarray
-    resistance_discharge_ohm: np.ndarray  # at the reference temperature
-    resistance_charge_ohm: np.ndarray
+    resistance_discharge: Curve  # ohm over SOC, at the reference temperature
+    resistance_charge: Curve
     resistance_activation_k: float  # Arrhenius: R(T) = R_ref exp(E (1/T - 1/T_ref))
     reference_temp_k: float
     rc_resistance_ohm: float  # R_p (0 disables the branch)
@@ -38,39 +36,51 @@ class BatteryParams(NamedTuple):
     accessory_power_w: float  # P_acc
     discharge_power_max_w: float
     charge_power_max_w: float
-    limit_soc: np.ndarray
-    discharge_limit_factor_soc: np.ndarray
-    charge_limit_factor_soc: np.ndarray
-    limit_temp_k: np.ndarray
-    limit_factor_temp: np.ndarray
+    discharge_limit_vs_soc: Curve  # factor over SOC
+    charge_limit_vs_soc: Curve
+    limit_vs_temp: Curve  # factor over K
 
 
 @jit
-def open_circuit_voltage(p, soc, temp_k):
-    return interp1(p.ocv_soc, p.ocv_v, soc) + p.ocv_temp_coeff_v_per_k * (temp_k - p.reference_temp_k)
+def open_circuit_voltage(p, tables, soc, temp_k):
+    return interp1(tables, p.ocv, soc) + p.ocv_temp_coeff_v_per_k * (temp_k - p.reference_temp_k)
 
 
 @jit
-def internal_resistance(p, soc, temp_k, discharging):
-    table = p.resistance_discharge_ohm if discharging else p.resistance_charge_ohm
-    r_ref = interp1(p.resistance_soc, table, soc)
-    return r_ref * np.exp(p.resistance_activation_k * (1.0 / temp_k - 1.0 / p.reference_temp_k))
+def resistance_temperature_factor(p, temp_k):
+    """Arrhenius factor of the internal resistance, 1 at the reference temperature."""
+    return np.exp(p.resistance_activation_k * (1.0 / temp_k - 1.0 / p.reference_temp_k))
 
 
 @jit
-def power_limits(p, soc, temp_k):
+def internal_resistance(p, tables, soc, temp_k, discharging):
+    curve = p.resistance_discharge if discharging else p.resistance_charge
+    return interp1(tables, curve, soc) * resistance_temperature_factor(p, temp_k)
+
+
+@jit
+def power_limits(p, tables, soc, temp_k):
     """(discharge, charge) power limits [W], both >= 0, from SOC and temperature."""
-    f_t = interp1(p.limit_temp_k, p.limit_factor_temp, temp_k)
-    dis = p.discharge_power_max_w * f_t * interp1(p.limit_soc, p.discharge_limit_factor_soc, soc)
-    chg = p.charge_power_max_w * f_t * interp1(p.limit_soc, p.charge_limit_factor_soc, soc)
+    f_t = interp1(tables, p.limit_vs_temp, temp_k)
+    dis = p.discharge_power_max_w * f_t * interp1(tables, p.discharge_limit_vs_soc, soc)
+    chg = p.charge_power_max_w * f_t * interp1(tables, p.charge_limit_vs_soc, soc)
     return dis, chg
 
 
 @jit
-def max_discharge_power(p, soc, v_rc, temp_k):
+def electrical_state(p, tables, soc, temp_k):
+    """(OCV, discharge resistance, charge resistance) at this SOC and temperature."""
+    f_t = resistance_temperature_factor(p, temp_k)
+    return (open_circuit_voltage(p, tables, soc, temp_k),
+            interp1(tables, p.resistance_discharge, soc) * f_t,
+            interp1(tables, p.resistance_charge, soc) * f_t)
+
+
+@jit
+def max_discharge_power(ocv, v_rc, r_discharge):
     """The battery's maximum-power point E^2/(4R) at its terminals [W] (E = OCV - V_rc)."""
-    e = open_circuit_voltage(p, soc, temp_k) - v_rc
-    return e * e / (4.0 * internal_resistance(p, soc, temp_k, True))
+    e = ocv - v_rc
+    return e * e / (4.0 * r_discharge)
 
 
 @jit
@@ -89,14 +99,14 @@ def current_from_power(ocv_minus_vrc, resistance, power):
 
 
 @jit
-def battery_step(p, soc, v_rc, temp_k, power, ambient_k, dt):
-    """One step at terminal power ``power`` (W, + discharging).
+def battery_step(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambient_k, dt):
+    """One step at terminal power ``power`` (W, + discharging), from the step's
+    :func:`electrical_state`.
 
     Returns (soc, v_rc, temp_k, current, terminal voltage, ohmic+polarisation loss W,
     chemical power OCV*I W, feasible).
     """
-    ocv = open_circuit_voltage(p, soc, temp_k)
-    r = internal_resistance(p, soc, temp_k, power > 0.0)
+    r = r_discharge if power > 0.0 else r_charge
     current, feasible = current_from_power(ocv - v_rc, r, power)
     voltage = ocv - v_rc - r * current
     rc_loss = 0.0

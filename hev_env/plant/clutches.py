@@ -16,25 +16,22 @@ degree of freedom and both locks give none, with no penalty spring and no chatte
 
 from typing import NamedTuple
 
-import numpy as np
-
 from ._jit import jit
 from .lags import LagParams, lag_step
-from .maps import interp1
+from .maps import Curve, interp1
 
 
 class GeneratorBrakeParams(NamedTuple):
     capacity_nm: float  # T_k
-    friction_slip_rad_s: np.ndarray  # k_f(slip) axis
-    friction_factor: np.ndarray  # k_f: 1 when stuck, lower when slipping
+    friction_factor: Curve  # k_f over |slip| [rad/s]: 1 when stuck, lower when slipping
     engage_lag: LagParams  # 1/(tau_gb s + 1) on the engage command
 
 
 @jit
-def generator_brake_capacity(p, x, i_lag, engage_cmd, slip_speed):
+def generator_brake_capacity(p, tables, x, i_lag, engage_cmd, slip_speed):
     """Capacity [N m] this step: T_gb_des = k_f(slip) T_k, through the engage lag."""
     engaged = lag_step(p.engage_lag, x, i_lag, min(max(engage_cmd, 0.0), 1.0))
-    return max(engaged, 0.0) * p.capacity_nm * interp1(p.friction_slip_rad_s, p.friction_factor, abs(slip_speed))
+    return max(engaged, 0.0) * p.capacity_nm * interp1(tables, p.friction_factor, abs(slip_speed))
 
 
 @jit

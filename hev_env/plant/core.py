@@ -17,7 +17,7 @@ step, new velocities, then new positions from the new velocities):
 import numpy as np
 
 from ._jit import jit
-from .battery import battery_step, max_discharge_power, power_limits
+from .battery import battery_step, electrical_state, max_discharge_power, power_limits
 from .brakes import brake_step
 from .clutches import generator_brake_capacity, solve_clutches
 from .driveline import coulomb_update, front_wheel_load, next_slip, tyre_force
@@ -73,8 +73,11 @@ def stored_mechanical_energy(p, x):
 
 
 @jit
-def plant_step(p, x, books, cmd, env, dt, out):
-    """Advance the plant state ``x`` one step of ``dt`` seconds; write the outputs to ``out``."""
+def plant_step(p, tables, x, books, cmd, env, dt, out):
+    """Advance the plant state ``x`` one step of ``dt`` seconds; write the outputs to ``out``.
+
+    ``p`` holds numbers only; every curve and map is an offset into ``tables`` (see ``maps``).
+    """
     pp = p.planetary
     dl = p.driveline
     rl = p.road
@@ -93,14 +96,18 @@ def plant_step(p, x, books, cmd, env, dt, out):
     # 1. actuators
     mode = next_mode(p.engine, int(x[S_ENG_MODE]), cmd[C_FUEL_ON] > 0.5, w_eng)
     x[S_ENG_MODE] = mode
-    t_eng, fuel = engine_step(p.engine, x, S_ENG_LAG, mode, cmd[C_ENGINE_TORQUE], w_eng)
-    t_gen, p_gen, loss_gen = machine_step(p.mg1, x, S_MG1, cmd[C_MG1_TORQUE], w_gen, v_bus, dt)
-    t_mot, p_mot, loss_mot = machine_step(p.mg2, x, S_MG2, cmd[C_MG2_TORQUE], w_mot, v_bus, dt)
+    t_eng, fuel = engine_step(p.engine, tables, x, S_ENG_LAG, mode, cmd[C_ENGINE_TORQUE], w_eng)
+    t_gen, p_gen, loss_gen = machine_step(p.mg1, tables, x, S_MG1, cmd[C_MG1_TORQUE], w_gen, v_bus, dt)
+    t_mot, p_mot, loss_mot = machine_step(p.mg2, tables, x, S_MG2, cmd[C_MG2_TORQUE], w_mot, v_bus, dt)
     # the machines cannot draw more than the battery's maximum-power point (less the accessories)
-    bus_available = 0.999 * max_discharge_power(p.battery, x[S_SOC], x[S_V_RC], x[S_BATT_TEMP]) - p.battery.accessory_power_w
+    bat = p.battery
+    soc = x[S_SOC]
+    temp = x[S_BATT_TEMP]
+    ocv, r_dis, r_chg = electrical_state(bat, tables, soc, temp)
+    bus_available = 0.999 * max_discharge_power(ocv, x[S_V_RC], r_dis) - bat.accessory_power_w
     t_gen, p_gen, loss_gen, t_mot, p_mot, loss_mot, bus_limited = limit_to_bus_power(
-        p.mg1, t_gen, p_gen, p.mg2, t_mot, p_mot, w_gen, w_mot, v_bus, bus_available)
-    gb_capacity = generator_brake_capacity(p.gen_brake, x, S_GB_LAG, cmd[C_GEN_BRAKE], w_gen)
+        p.mg1, p.mg2, tables, t_gen, p_gen, t_mot, p_mot, w_gen, w_mot, v_bus, bus_available)
+    gb_capacity = generator_brake_capacity(p.gen_brake, tables, x, S_GB_LAG, cmd[C_GEN_BRAKE], w_gen)
     t_brake_front, t_brake_rear = brake_step(p.brakes, x, S_BRAKE_LAG, cmd[C_BRAKE_TORQUE])
 
     # 2. gear set, loaded by the half shafts, with the clutches as constraints
@@ -138,13 +145,10 @@ def plant_step(p, x, books, cmd, env, dt, out):
     x[S_SLIP_L] = next_slip(dl, x[S_SLIP_L], w_l_new * r_w - v_new, v_new, dt)
 
     # 5. DC bus and battery
-    bat = p.battery
-    temp = x[S_BATT_TEMP]
-    soc = x[S_SOC]
     p_batt = p_gen + p_mot + bat.accessory_power_w
-    dis_limit, chg_limit = power_limits(bat, soc, temp)
+    dis_limit, chg_limit = power_limits(bat, tables, soc, temp)
     soc_new, v_rc, temp_new, current, voltage, loss_batt, p_chem, feasible = battery_step(
-        bat, soc, x[S_V_RC], temp, p_batt, env[E_AMBIENT_K], dt)
+        bat, ocv, r_dis, r_chg, soc, x[S_V_RC], temp, p_batt, env[E_AMBIENT_K], dt)
     violation = p_batt > dis_limit + LIMIT_TOLERANCE_W or -p_batt > chg_limit + LIMIT_TOLERANCE_W
 
     # 6. energy books, every flow as (what was applied) x (mean velocity over the step)
@@ -234,7 +238,7 @@ def plant_step(p, x, books, cmd, env, dt, out):
 
 
 @jit
-def advance(p, x, books, commands, env, steps_per_row, dt, outputs):
+def advance(p, tables, x, books, commands, env, steps_per_row, dt, outputs):
     """Run ``commands.shape[0]`` rows, each held for ``steps_per_row`` plant steps.
 
     Row k of ``outputs`` receives the outputs after row k. Returns the number of rows
@@ -243,7 +247,7 @@ def advance(p, x, books, commands, env, steps_per_row, dt, outputs):
     out = np.empty(outputs.shape[1])
     for k in range(commands.shape[0]):
         for _ in range(steps_per_row):
-            if plant_step(p, x, books, commands[k], env[k], dt, out):
+            if plant_step(p, tables, x, books, commands[k], env[k], dt, out):
                 outputs[k, :] = out
                 return k
         outputs[k, :] = out

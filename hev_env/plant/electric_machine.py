@@ -11,11 +11,9 @@ Empirical model: ``T_m = lag(T_m_des)``, ``T_m_des`` limited to the torque envel
 
 from typing import NamedTuple
 
-import numpy as np
-
 from ._jit import jit
 from .lags import LagParams, lag_step
-from .maps import interp1, interp2
+from .maps import Curve, Map, interp1, interp2
 from .pmsm import PmsmParams, magnetic_energy, pmsm_step
 
 MODEL_EMPIRICAL = 0
@@ -30,54 +28,51 @@ class MachineParams(NamedTuple):
     inertia_kg_m2: float
     max_speed_rad_s: float
     reference_voltage_v: float  # the envelope and loss map are given at this DC voltage
-    envelope_speed_rad_s: np.ndarray
-    envelope_torque_nm: np.ndarray  # max |torque| at the reference voltage
-    loss_speed_rad_s: np.ndarray
-    loss_torque_nm: np.ndarray  # |torque| axis; losses are taken equal motoring and generating
-    loss_w: np.ndarray
+    envelope: Curve  # max |torque| [N m] over |speed| [rad/s] at the reference voltage
+    loss: Map  # W over (|speed| rad/s, |torque| N m): equal motoring and generating
     switching_loss_share: float  # share of the map's loss that scales with bus voltage
     torque_lag: LagParams
     pmsm: PmsmParams
 
 
 @jit
-def torque_limit(p, omega, v_dc):
+def torque_limit(p, tables, omega, v_dc):
     """Max |torque| at a speed: the envelope stretches along the speed axis with bus voltage
     (the corner speed where back-EMF meets the bus is proportional to V_dc)."""
     w = abs(omega)
     if w >= p.max_speed_rad_s:
         return 0.0
     scale = p.reference_voltage_v / max(v_dc, MIN_ENVELOPE_VOLTAGE_V)
-    return interp1(p.envelope_speed_rad_s, p.envelope_torque_nm, w * scale)
+    return interp1(tables, p.envelope, w * scale)
 
 
 @jit
-def power_loss(p, omega, torque, v_dc):
+def power_loss(p, tables, omega, torque, v_dc):
     """Machine + inverter loss [W] from the map; the switching share scales with V_dc."""
-    base = interp2(p.loss_speed_rad_s, p.loss_torque_nm, p.loss_w, abs(omega), abs(torque))
+    base = interp2(tables, p.loss, abs(omega), abs(torque))
     share = p.switching_loss_share
     return base * ((1.0 - share) + share * v_dc / p.reference_voltage_v)
 
 
 @jit
-def machine_step(p, x, i0, torque_cmd, omega, v_dc, dt):
+def machine_step(p, tables, x, i0, torque_cmd, omega, v_dc, dt):
     """Advance one machine one plant step; return (torque, electrical power, loss power).
 
     ``x[i0:i0+STATE_SIZE]`` is the machine's state block.
     """
-    t_lim = torque_limit(p, omega, v_dc)
+    t_lim = torque_limit(p, tables, omega, v_dc)
     t_des = min(max(torque_cmd, -t_lim), t_lim)
     if p.model == MODEL_PMSM_DQ:
         torque, p_elec, p_copper = pmsm_step(p.pmsm, x, i0, t_des, omega, v_dc, dt)
         return torque, p_elec, p_copper
     torque = lag_step(p.torque_lag, x, i0, t_des)
     torque = min(max(torque, -t_lim), t_lim)
-    loss = power_loss(p, omega, torque, v_dc)
+    loss = power_loss(p, tables, omega, torque, v_dc)
     return torque, torque * omega + loss, loss
 
 
 @jit
-def limit_to_bus_power(m1, t1, p1, m2, t2, p2, omega1, omega2, v_dc, available):
+def limit_to_bus_power(m1, m2, tables, t1, p1, t2, p2, omega1, omega2, v_dc, available):
     """Scale the motoring machines' torque so that the bus draws at most ``available`` [W].
 
     A battery cannot deliver more than its maximum-power point; past it the bus voltage collapses
@@ -100,9 +95,9 @@ def limit_to_bus_power(m1, t1, p1, m2, t2, p2, omega1, omega2, v_dc, available):
         q1 = p1
         q2 = p2
         if scale1:
-            q1 = s * t1 * omega1 + power_loss(m1, omega1, s * t1, v_dc)
+            q1 = s * t1 * omega1 + power_loss(m1, tables, omega1, s * t1, v_dc)
         if scale2:
-            q2 = s * t2 * omega2 + power_loss(m2, omega2, s * t2, v_dc)
+            q2 = s * t2 * omega2 + power_loss(m2, tables, omega2, s * t2, v_dc)
         if q1 + q2 > available:
             hi = s
         else:
@@ -110,11 +105,11 @@ def limit_to_bus_power(m1, t1, p1, m2, t2, p2, omega1, omega2, v_dc, available):
     s = lo
     if scale1:
         t1 *= s
-        loss1 = power_loss(m1, omega1, t1, v_dc)
+        loss1 = power_loss(m1, tables, omega1, t1, v_dc)
         p1 = t1 * omega1 + loss1
     if scale2:
         t2 *= s
-        loss2 = power_loss(m2, omega2, t2, v_dc)
+        loss2 = power_loss(m2, tables, omega2, t2, v_dc)
         p2 = t2 * omega2 + loss2
     return t1, p1, loss1, t2, p2, loss2, True
 

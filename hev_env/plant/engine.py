@@ -9,11 +9,9 @@ brake torque settles on the (negative) loss curve. Three states: *off* (fuel cut
 
 from typing import NamedTuple
 
-import numpy as np
-
 from ._jit import jit
 from .lags import LagParams, lag_step
-from .maps import interp1, interp2
+from .maps import Curve, Map, interp1, interp2
 
 ENGINE_OFF = 0
 ENGINE_STARTING = 1
@@ -27,24 +25,20 @@ class EngineParams(NamedTuple):
     firing_speed_rad_s: float  # fuel is injected only above this speed
     stall_speed_rad_s: float  # a running engine below this speed stalls
     max_speed_rad_s: float
-    max_torque_speed_rad_s: np.ndarray
-    max_torque_nm: np.ndarray
-    friction_speed_rad_s: np.ndarray
-    friction_torque_nm: np.ndarray  # magnitude >= 0 of the friction + pumping loss
-    fuel_speed_rad_s: np.ndarray
-    fuel_torque_nm: np.ndarray
-    fuel_rate_kg_s: np.ndarray  # (speed, torque) map of the fuelled engine
+    max_torque: Curve  # N m over rad/s
+    friction_torque: Curve  # N m (>= 0) over rad/s: friction + pumping loss
+    fuel_rate: Map  # kg/s over (rad/s, brake N m) of the fuelled engine
     fuel_lhv_j_per_kg: float
     torque_lag: LagParams
 
 
 @jit
-def max_torque(p, omega):
-    return interp1(p.max_torque_speed_rad_s, p.max_torque_nm, omega)
+def max_torque(p, tables, omega):
+    return interp1(tables, p.max_torque, omega)
 
 
 @jit
-def friction_torque(p, omega):
+def friction_torque(p, tables, omega):
     """Friction + pumping loss (>= 0) while the crankshaft turns forwards.
 
     It fades in over the first rad/s so that a crankshaft resting on the one-way clutch is not
@@ -52,13 +46,13 @@ def friction_torque(p, omega):
     """
     if omega <= 0.0:
         return 0.0
-    return interp1(p.friction_speed_rad_s, p.friction_torque_nm, omega) * min(omega / FRICTION_FADE_RAD_S, 1.0)
+    return interp1(tables, p.friction_torque, omega) * min(omega / FRICTION_FADE_RAD_S, 1.0)
 
 
 @jit
-def fuel_rate(p, omega, torque):
+def fuel_rate(p, tables, omega, torque):
     """Fuel mass flow [kg/s] of the running engine at a brake torque (held at the map's edges)."""
-    return interp2(p.fuel_speed_rad_s, p.fuel_torque_nm, p.fuel_rate_kg_s, omega, torque)
+    return interp2(tables, p.fuel_rate, omega, torque)
 
 
 @jit
@@ -74,15 +68,15 @@ def next_mode(p, mode, fuel_on, omega):
 
 
 @jit
-def engine_step(p, x, i_lag, mode, torque_cmd, omega):
+def engine_step(p, tables, x, i_lag, mode, torque_cmd, omega):
     """Advance the torque lag one step; return (brake torque, fuel rate kg/s).
 
     ``torque_cmd`` is the demanded brake torque T_eng_des; it is clipped to
     [0, T_max(omega)] while the engine runs, and the combustion torque demand is zero otherwise.
     """
-    t_fric = friction_torque(p, omega)
+    t_fric = friction_torque(p, tables, omega)
     if mode == ENGINE_ON:
-        t_des = min(max(torque_cmd, 0.0), max_torque(p, omega))
+        t_des = min(max(torque_cmd, 0.0), max_torque(p, tables, omega))
         if omega >= p.max_speed_rad_s:  # rev limiter: cut combustion torque at the top speed
             t_des = 0.0
         indicated_des = t_des + t_fric
@@ -91,5 +85,5 @@ def engine_step(p, x, i_lag, mode, torque_cmd, omega):
     indicated = lag_step(p.torque_lag, x, i_lag, indicated_des)
     brake_torque = indicated - t_fric
     if mode == ENGINE_ON:
-        return brake_torque, fuel_rate(p, omega, max(brake_torque, 0.0))
+        return brake_torque, fuel_rate(p, tables, omega, max(brake_torque, 0.0))
     return brake_torque, 0.0

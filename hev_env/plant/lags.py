@@ -15,8 +15,14 @@ from ._jit import jit
 
 
 class LagParams(NamedTuple):
-    phi: np.ndarray  # (2, 2) state transition over one plant step
-    gamma: np.ndarray  # (2,) input gain over one plant step
+    """x <- Phi x + Gamma u over one plant step (plain numbers: cheap to pass to compiled code)."""
+
+    phi00: float
+    phi01: float
+    phi10: float
+    phi11: float
+    gamma0: float
+    gamma1: float
 
 
 def _expm(a: np.ndarray) -> np.ndarray:
@@ -56,14 +62,15 @@ def discretise_lag(order: int, dt_s: float, tau_s: float = 0.0, zeta: float = 1.
         gamma = np.ascontiguousarray(e[:2, 2])
     else:
         raise ValueError(f"lag order must be 1 or 2, got {order}")
-    return LagParams(phi=phi, gamma=gamma)
+    return LagParams(float(phi[0, 0]), float(phi[0, 1]), float(phi[1, 0]), float(phi[1, 1]),
+                     float(gamma[0]), float(gamma[1]))
 
 
 @jit
 def lag_step(lag, x, i, u):
     """Advance the lag whose two states are ``x[i], x[i+1]`` one step with input ``u``; return the output."""
-    y = lag.phi[0, 0] * x[i] + lag.phi[0, 1] * x[i + 1] + lag.gamma[0] * u
-    yd = lag.phi[1, 0] * x[i] + lag.phi[1, 1] * x[i + 1] + lag.gamma[1] * u
+    y = lag.phi00 * x[i] + lag.phi01 * x[i + 1] + lag.gamma0 * u
+    yd = lag.phi10 * x[i] + lag.phi11 * x[i + 1] + lag.gamma1 * u
     x[i] = y
     x[i + 1] = yd
     return y

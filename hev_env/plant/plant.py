@@ -22,7 +22,7 @@ from .driveline import DrivelineParams
 from .electric_machine import MODEL_EMPIRICAL, MODEL_PMSM_DQ, MachineParams
 from .engine import ENGINE_OFF, EngineParams
 from .lags import LagParams, discretise_lag
-from .maps import as_axis
+from .maps import TableBuilder
 from .planetary import PlanetaryParams, make_planetary
 from .pmsm import PmsmParams
 from .road_load import RoadLoadParams
@@ -50,7 +50,7 @@ def _lag(cfg: LagConfig, dt: float) -> LagParams:
     return discretise_lag(cfg.order, dt, cfg.time_constant_s, cfg.damping_ratio, cfg.natural_frequency_rad_s)
 
 
-def _machine(cfg: MachineConfig, dt: float) -> MachineParams:
+def _machine(cfg: MachineConfig, dt: float, tb: TableBuilder) -> MachineParams:
     q = cfg.pmsm
     if q is None:  # placeholder numbers of the right types: never read by the empirical model
         pmsm = PmsmParams(1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 0.0, 1)
@@ -63,32 +63,27 @@ def _machine(cfg: MachineConfig, dt: float) -> MachineParams:
         inertia_kg_m2=cfg.inertia_kg_m2,
         max_speed_rad_s=cfg.max_speed_rpm * RPM,
         reference_voltage_v=cfg.reference_voltage_v,
-        envelope_speed_rad_s=as_axis(cfg.torque_envelope.x * RPM),
-        envelope_torque_nm=as_axis(cfg.torque_envelope.y),
-        loss_speed_rad_s=as_axis(cfg.loss_map.x * RPM),
-        loss_torque_nm=as_axis(cfg.loss_map.y),
-        loss_w=as_axis(cfg.loss_map.z),
+        envelope=tb.curve(cfg.torque_envelope.x * RPM, cfg.torque_envelope.y),
+        loss=tb.map(cfg.loss_map.x * RPM, cfg.loss_map.y, cfg.loss_map.z),
         switching_loss_share=cfg.switching_loss_share,
         torque_lag=_lag(cfg.torque_lag, dt),
         pmsm=pmsm,
     )
 
 
-def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> PlantParams:
-    """Numeric parameters of ``vehicle`` for the compiled plant at the step ``dt_s``."""
+def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> tuple[PlantParams, np.ndarray]:
+    """Numeric parameters of ``vehicle`` for the compiled plant at the step ``dt_s``, and the
+    flat array of all its tables that the parameters' curves and maps point into."""
+    tb = TableBuilder()
     e, tr, wt, body, bat = vehicle.engine, vehicle.transmission, vehicle.wheels, vehicle.vehicle, vehicle.battery
     engine = EngineParams(
         inertia_kg_m2=e.inertia_kg_m2,
         firing_speed_rad_s=e.firing_speed_rpm * RPM,
         stall_speed_rad_s=e.stall_speed_rpm * RPM,
         max_speed_rad_s=e.max_speed_rpm * RPM,
-        max_torque_speed_rad_s=as_axis(e.max_torque.x * RPM),
-        max_torque_nm=as_axis(e.max_torque.y),
-        friction_speed_rad_s=as_axis(e.friction_torque.x * RPM),
-        friction_torque_nm=as_axis(e.friction_torque.y),
-        fuel_speed_rad_s=as_axis(e.fuel_map.x * RPM),
-        fuel_torque_nm=as_axis(e.fuel_map.y),
-        fuel_rate_kg_s=as_axis(e.fuel_map.z * 1e-3),
+        max_torque=tb.curve(e.max_torque.x * RPM, e.max_torque.y),
+        friction_torque=tb.curve(e.friction_torque.x * RPM, e.friction_torque.y),
+        fuel_rate=tb.map(e.fuel_map.x * RPM, e.fuel_map.y, e.fuel_map.z * 1e-3),
         fuel_lhv_j_per_kg=e.fuel_lhv_mj_per_kg * 1e6,
         torque_lag=_lag(e.torque_lag, dt_s),
     )
@@ -104,20 +99,19 @@ def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> PlantPar
     gb = vehicle.generator_brake
     gen_brake = GeneratorBrakeParams(
         capacity_nm=gb.capacity_nm,
-        friction_slip_rad_s=as_axis(gb.friction_factor.x * RPM),
-        friction_factor=as_axis(gb.friction_factor.y),
+        friction_factor=tb.curve(gb.friction_factor.x * RPM, gb.friction_factor.y),
         engage_lag=discretise_lag(1, dt_s, gb.engage_time_constant_s),
     )
     brakes = BrakeParams(vehicle.brakes.front_share, vehicle.brakes.max_torque_nm, _lag(vehicle.brakes.lag, dt_s))
     t_ref_k = bat.reference_temp_c + KELVIN
+    resistance_discharge = tb.curve(bat.internal_resistance.x, bat.internal_resistance["discharge_ohm"])
+    discharge_limit_vs_soc = tb.curve(bat.power_limit_vs_soc.x, bat.power_limit_vs_soc["discharge_factor"])
     battery = BatteryParams(
         capacity_ah=bat.capacity_ah,
-        ocv_soc=as_axis(bat.open_circuit_voltage.x),
-        ocv_v=as_axis(bat.open_circuit_voltage.y),
+        ocv=tb.curve(bat.open_circuit_voltage.x, bat.open_circuit_voltage.y),
         ocv_temp_coeff_v_per_k=bat.ocv_temp_coeff_v_per_k,
-        resistance_soc=as_axis(bat.internal_resistance.x),
-        resistance_discharge_ohm=as_axis(bat.internal_resistance["discharge_ohm"]),
-        resistance_charge_ohm=as_axis(bat.internal_resistance["charge_ohm"]),
+        resistance_discharge=resistance_discharge,
+        resistance_charge=tb.curve_on(resistance_discharge, bat.internal_resistance["charge_ohm"]),
         resistance_activation_k=bat.resistance_activation_k,
         reference_temp_k=t_ref_k,
         rc_resistance_ohm=bat.rc_resistance_ohm,
@@ -127,11 +121,9 @@ def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> PlantPar
         accessory_power_w=bat.accessory_power_w,
         discharge_power_max_w=bat.discharge_power_max_w,
         charge_power_max_w=bat.charge_power_max_w,
-        limit_soc=as_axis(bat.power_limit_vs_soc.x),
-        discharge_limit_factor_soc=as_axis(bat.power_limit_vs_soc["discharge_factor"]),
-        charge_limit_factor_soc=as_axis(bat.power_limit_vs_soc["charge_factor"]),
-        limit_temp_k=as_axis(bat.power_limit_vs_temp.x + KELVIN),
-        limit_factor_temp=as_axis(bat.power_limit_vs_temp.y),
+        discharge_limit_vs_soc=discharge_limit_vs_soc,
+        charge_limit_vs_soc=tb.curve_on(discharge_limit_vs_soc, bat.power_limit_vs_soc["charge_factor"]),
+        limit_vs_temp=tb.curve(bat.power_limit_vs_temp.x + KELVIN, bat.power_limit_vs_temp.y),
     )
     driveline = DrivelineParams(
         shaft_stiffness_nm_per_rad=vehicle.half_shafts.stiffness_nm_per_rad,
@@ -163,8 +155,9 @@ def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> PlantPar
         b2_n_per_m2_s2=body.b2_n_per_m2_s2,
     )
     m_eff = body.test_mass_kg + driveline.rear_wheels_inertia_kg_m2 / wt.rolling_radius_m**2
-    return PlantParams(engine, _machine(vehicle.mg1, dt_s), _machine(vehicle.mg2, dt_s), planetary, gen_brake,
-                       brakes, battery, driveline, road, m_eff)
+    params = PlantParams(engine, _machine(vehicle.mg1, dt_s, tb), _machine(vehicle.mg2, dt_s, tb), planetary,
+                         gen_brake, brakes, battery, driveline, road, m_eff)
+    return params, tb.build()
 
 
 class Plant:
@@ -186,7 +179,7 @@ class Plant:
         else:
             self.vehicle = load_vehicle(vehicle, overrides)
         self.dt_s = float(dt_s)
-        self.params = build_plant_params(self.vehicle, self.dt_s)
+        self.params, self.tables = build_plant_params(self.vehicle, self.dt_s)
         self.state = np.zeros(L.STATE_SIZE)
         self.books = np.zeros(L.BOOK_SIZE)
         self.reset()
@@ -208,7 +201,7 @@ class Plant:
         x[L.S_ENG_MODE] = ENGINE_OFF
         x[L.S_SOC] = soc
         x[L.S_BATT_TEMP] = battery_temp_c + KELVIN
-        x[L.S_V_TERM] = open_circuit_voltage(p.battery, soc, x[L.S_BATT_TEMP])
+        x[L.S_V_TERM] = open_circuit_voltage(p.battery, self.tables, soc, x[L.S_BATT_TEMP])
         self.state = x
         self.books = np.zeros(L.BOOK_SIZE)
         self.books[L.B_STORED_INITIAL] = stored_mechanical_energy(p, x)
@@ -220,7 +213,7 @@ class Plant:
         commands = np.ascontiguousarray(commands, dtype=np.float64)
         env = np.ascontiguousarray(env, dtype=np.float64)
         outputs = np.full((commands.shape[0], L.OUTPUT_SIZE), np.nan)
-        done = advance(self.params, self.state, self.books, commands, env, int(steps_per_row), self.dt_s, outputs)
+        done = advance(self.params, self.tables, self.state, self.books, commands, env, int(steps_per_row), self.dt_s, outputs)
         if done < commands.shape[0]:
             t = outputs[done, L.O_TIME]
             raise FloatingPointError(f"plant state became non-finite at t = {t:.3f} s (row {done}); the commands or parameters drive it outside its valid range")

@@ -49,25 +49,27 @@ def torque_from_currents(q, i_d, i_q):
 
 
 @jit
+def q_current_for_torque(q, torque, i_d):
+    """I_q that gives ``torque`` at this I_d (Eq. 4 solved for I_q)."""
+    return torque / (1.5 * q.pole_pairs * (q.pm_flux_linkage_wb + (q.d_inductance_h - q.q_inductance_h) * i_d))
+
+
+@jit
 def current_references(q, torque_ref, omega_e, v_dc):
     """(I_d, I_q) references for a torque: I_d = 0 below base speed, field weakening above."""
     v_max = VOLTAGE_MARGIN * v_dc / SQRT3
-    psi = q.pm_flux_linkage_wb
+    w = abs(omega_e)
     i_d = 0.0
-    i_q = 0.0
-    for _ in range(4):  # fixed-point passes: I_q for the torque at this I_d, then I_d for the voltage
-        i_q = torque_ref / (1.5 * q.pole_pairs * (psi + (q.d_inductance_h - q.q_inductance_h) * i_d))
-        w = abs(omega_e)
-        if w > 1e-9:
+    i_q = q_current_for_torque(q, torque_ref, i_d)
+    if w > 1e-9:
+        for _ in range(4):  # fixed-point passes: I_d for the voltage at this I_q, then I_q for the torque
             flux_q = q.q_inductance_h * i_q
             room = (v_max / w) ** 2 - flux_q * flux_q
-            i_d_fw = (np.sqrt(max(room, 0.0)) - psi) / q.d_inductance_h
-            i_d = min(0.0, i_d_fw)
-        i_d = max(i_d, -q.max_current_a)
-    i_q = torque_ref / (1.5 * q.pole_pairs * (psi + (q.d_inductance_h - q.q_inductance_h) * i_d))
+            i_d_fw = (np.sqrt(max(room, 0.0)) - q.pm_flux_linkage_wb) / q.d_inductance_h
+            i_d = max(min(0.0, i_d_fw), -q.max_current_a)
+            i_q = q_current_for_torque(q, torque_ref, i_d)
     i_q_max = np.sqrt(max(q.max_current_a**2 - i_d * i_d, 0.0))
-    i_q = min(max(i_q, -i_q_max), i_q_max)
-    return i_d, i_q
+    return i_d, min(max(i_q, -i_q_max), i_q_max)
 
 
 @jit

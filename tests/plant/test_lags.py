@@ -58,7 +58,7 @@ def test_engine_torque_follows_its_lag_in_the_plant(escape):
         times.append(out[L.O_TIME]), torques.append(t_eng), speeds.append(out[L.O_ENG_SPEED])
     assert np.ptp(speeds) < 0.02 * omega_ref
     # the fuel-cut engine starts from its friction torque; the combustion torque lags from zero
-    start = -friction_torque(plant.params.engine, omega_ref)
+    start = -friction_torque(plant.params.engine, plant.tables, omega_ref)
     t63 = np.interp(start + (100.0 - start) * (1 - np.exp(-1)), torques, times)
     assert t63 == pytest.approx(tau, rel=0.02)
 

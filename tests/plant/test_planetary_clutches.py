@@ -4,18 +4,27 @@ import numpy as np
 import pytest
 
 from hev_env import Plant
+from hev_env.plant import layout as L
 
 RPM = np.pi / 30
 
 
-def test_speed_identity_holds_through_a_random_run(plant):
-    p = plant.params.planetary
-    rng = np.random.default_rng(1)
-    trace = plant.run({"mg1_torque_nm": rng.uniform(-40, 40, 300), "mg2_torque_nm": rng.uniform(-100, 200, 300)},
-                      duration_s=3.0, sample_dt_s=0.01)
-    a, b = (1 + p.rho) / p.rho, p.k_r / p.rho
-    np.testing.assert_allclose(trace.generator_speed_rad_s,
-                               a * trace.engine_speed_rad_s - b * trace.motor_speed_rad_s, atol=1e-9)
+def test_willis_equation_against_the_wheel_speeds(plant):
+    """omega_gen = ((1 + rho) omega_eng - omega_ring)/rho with the ring speed taken from the
+    wheels (ring_to_axle x mean wheel speed), not from MG2: checks the gear set and the driveline
+    kinematics together, at a steady cruise where the half shafts do not wind up."""
+    plant.reset(speed_mps=15.0, engine_speed_rpm=1800)
+    pp = plant.params.planetary
+    trace = plant.run({"fuel_on": 1.0, "engine_torque_nm": 60.0, "mg1_torque_nm": -60.0 / pp.a, "mg2_torque_nm": 20.0},
+                      duration_s=2.0, sample_dt_s=0.01)
+    state = plant.state
+    omega_axle = 0.5 * (state[L.S_OMEGA_WR] + state[L.S_OMEGA_WL])
+    omega_ring = plant.vehicle.transmission.ring_to_axle_ratio * omega_axle
+    rho = plant.vehicle.transmission.rho
+    end = trace.iloc[-1]
+    expected = ((1 + rho) * end.engine_speed_rad_s - omega_ring) / rho
+    assert end.generator_speed_rad_s == pytest.approx(expected, rel=2e-3)
+    assert end["mode"] == L.MODE_POSITIVE_SPLIT  # MG1 generates
 
 
 def test_steady_state_torque_split(escape):
