@@ -29,9 +29,17 @@ class LagConfig:
     """A first-order (time constant) or second-order (damping ratio, natural frequency) lag."""
 
     order: int = spec(Choice((1, 2)))
-    time_constant_s: float = non_negative(0.0)
-    damping_ratio: float = number(0.0, None, lo_open=True, default=1.0)
-    natural_frequency_rad_s: float = positive(1.0)
+    time_constant_s: float | None = non_negative(None)
+    damping_ratio: float | None = number(0.0, None, lo_open=True, default=None)
+    natural_frequency_rad_s: float | None = positive(None)
+
+    def check_consistency(self):
+        if self.order == 1 and self.time_constant_s is None:
+            return ("time_constant_s", None, "a first-order lag needs time_constant_s (0 for none)")
+        if self.order == 2 and (self.damping_ratio is None or self.natural_frequency_rad_s is None):
+            return ("natural_frequency_rad_s", self.natural_frequency_rad_s,
+                    "a second-order lag needs damping_ratio and natural_frequency_rad_s")
+        return None
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -150,6 +158,13 @@ class GeneratorBrakeConfig:
     engage_time_constant_s: float = non_negative()
     engage_max_slip_rpm: float = positive()
 
+    def check_consistency(self):
+        f = self.friction_factor
+        if f.x[0] != 0.0 or f.y[0] != 1.0:
+            return ("friction_factor", {"slip_rpm": float(f.x[0]), "factor": float(f.y[0])},
+                    "expected the curve to start at slip_rpm 0 with factor 1 (k_f(0) = 1: the full capacity T_k when stuck)")
+        return None
+
 
 @dataclass(frozen=True, kw_only=True)
 class BrakeConfig:
@@ -163,7 +178,8 @@ class BatteryConfig:
     capacity_ah: float = positive()
     open_circuit_voltage: CurveData = spec(Curve("soc", ("voltage_v",), x_lo=0.0, x_hi=1.0, y_lo=0.0))
     ocv_temp_coeff_v_per_k: float = number(default=0.0)
-    internal_resistance: CurveData = spec(Curve("soc", ("discharge_ohm", "charge_ohm"), x_lo=0.0, x_hi=1.0, y_lo=0.0))
+    internal_resistance: CurveData = spec(Curve("soc", ("discharge_ohm", "charge_ohm"), x_lo=0.0, x_hi=1.0, y_lo=0.0,
+                                                y_lo_open=True))
     resistance_activation_k: float = non_negative(0.0)
     reference_temp_c: float = number(-40.0, 80.0)
     rc_resistance_ohm: float = non_negative(0.0)
@@ -181,6 +197,40 @@ class BatteryConfig:
     def check_consistency(self):
         if not self.soc_min < self.soc_max:
             return ("soc_min", self.soc_min, f"expected soc_min < soc_max ({self.soc_max:g}), both in [0, 1]")
+        ocv = self.open_circuit_voltage.y
+        if ocv.size > 1 and not (ocv[1:] > ocv[:-1]).all():
+            return ("open_circuit_voltage.voltage_v", ocv.tolist(), "expected the OCV to rise strictly with SOC")
+        return None
+
+
+@dataclass(frozen=True, kw_only=True)
+class DriverConfig:
+    """The driver model: PI with feed-forward on the target speed (EST defaults, see control/driver.py)."""
+
+    speed_gain_per_s: float = number(0.0, 20.0, default=1.2)
+    integral_gain_per_s2: float = number(0.0, 20.0, default=0.15)
+    preview_s: float = number(0.01, 5.0, default=1.0)
+    hold_brake_share: float = number(0.0, 1.0, default=0.3)
+    stop_speed_m_s: float = number(0.0, 2.0, default=0.3)
+
+
+@dataclass(frozen=True, kw_only=True)
+class ControlConfig:
+    """Low-level (deterministic) control of the powertrain, as a production VSC's lower layer."""
+
+    engine_on_power_w: float = number(0.0, 20000.0, default=500.0)
+    engine_speed_bandwidth_rad_s: float = number(0.5, 50.0, default=6.0)
+    engine_speed_damping_ratio: float = number(0.3, 3.0, default=1.0)
+    engine_start_speed_rpm: float = number(0.0, 3000.0, default=1000.0)
+    soc_engine_forced_on: float = number(0.0, 1.0, default=0.35)
+    forced_charge_power_w: float = number(0.0, 50000.0, default=8000.0)
+    regen_min_speed_m_s: float = number(0.0, 10.0, default=1.0)
+    regen_full_speed_m_s: float = number(0.1, 20.0, default=3.0)
+
+    def check_consistency(self):
+        if not self.regen_min_speed_m_s < self.regen_full_speed_m_s:
+            return ("regen_min_speed_m_s", self.regen_min_speed_m_s,
+                    f"expected regen_min_speed_m_s < regen_full_speed_m_s ({self.regen_full_speed_m_s:g})")
         return None
 
 
@@ -200,6 +250,8 @@ class Vehicle:
     generator_brake: GeneratorBrakeConfig = spec(Section(GeneratorBrakeConfig))
     brakes: BrakeConfig = spec(Section(BrakeConfig))
     battery: BatteryConfig = spec(Section(BatteryConfig))
+    driver: DriverConfig = spec(Section(DriverConfig), default=DriverConfig())
+    control: ControlConfig = spec(Section(ControlConfig), default=ControlConfig())
     source: str = spec(Text(), default="")  # the file it came from (set by the loader)
 
 

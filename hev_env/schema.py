@@ -122,6 +122,7 @@ class Curve:
     x_hi: float | None = None
     y_lo: float | None = None
     y_hi: float | None = None
+    y_lo_open: bool = False  # y > y_lo rather than >=
 
     def check(self, value: Any, key: str, ctx: _Context):
         raw = _mapping(value, key, ctx, (self.x_key, *self.y_keys))
@@ -132,6 +133,8 @@ class Curve:
         for y_key in self.y_keys:
             full = f"{key}.{y_key}"
             y = _values(_array(raw[y_key], full, ctx, 1), full, raw[y_key], ctx, self.y_lo, self.y_hi)
+            if self.y_lo_open and np.any(y <= self.y_lo):
+                raise ctx.fail(full, raw[y_key], f"expected values > {self.y_lo:g}")
             if y.shape != x.shape:
                 raise ctx.fail(full, raw[y_key], f"expected {x.size} values, one per {self.x_key} point")
             ys[y_key] = y

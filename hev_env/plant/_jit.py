@@ -3,11 +3,37 @@
 Every function that runs at the plant rate is decorated with :func:`jit`. With
 ``NUMBA_DISABLE_JIT=1`` numba returns the plain Python function, so the same code runs
 uncompiled for debugging and coverage.
+
+Compiled code is cached on disk so that a new process starts in a second instead of
+recompiling. Numba's cache checks only the source file of each function, not the files of the
+functions it calls, so a change to (say) ``pmsm.py`` would leave a stale ``core.plant_step`` in
+the cache. The cache therefore lives in a folder named by a hash of every compiled module's
+source: any change to any of them starts a fresh cache.
 """
 
+import hashlib
+import os
+from pathlib import Path
+
+import numba
 from numba import njit
 
-# cache=True keeps compiled machine code next to the sources, so a new process starts in
-# a second instead of recompiling the plant; error_model="numpy" lets 0/0 give NaN instead
-# of raising, which the plant's own finite checks then report.
+_PACKAGE = Path(__file__).resolve().parent.parent
+_COMPILED_DIRS = ("plant", "control")
+
+
+def _source_hash() -> str:
+    digest = hashlib.sha1()
+    for folder in _COMPILED_DIRS:
+        for path in sorted((_PACKAGE / folder).glob("*.py")):
+            digest.update(path.name.encode())
+            digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
+if "NUMBA_CACHE_DIR" not in os.environ:
+    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "hev_env" / "numba"
+    numba.config.CACHE_DIR = str(base / _source_hash())
+
+# error_model="numpy" lets 0/0 give NaN instead of raising, which the plant's own checks report.
 jit = njit(cache=True, error_model="numpy", fastmath=False)

@@ -111,7 +111,7 @@ def battery_step(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambien
     voltage = ocv - v_rc - r * current
     rc_loss = 0.0
     if p.rc_resistance_ohm > 0.0:
-        # power into the RC branch; the books count it all as loss (what C holds is a few J)
+        # power into the RC branch: the plant books what C holds as stored energy (rc_energy)
         rc_loss = v_rc * current
         tau = p.rc_resistance_ohm * p.rc_capacitance_f
         decay = np.exp(-dt / tau)
@@ -126,3 +126,9 @@ def battery_step(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambien
     temp_new = t_eq + (temp_k - t_eq) * np.exp(-dt / tau_th)
     return soc_new, v_rc, temp_new, current, voltage, r * current * current + rc_loss, ocv * current, feasible
 
+
+
+@jit
+def rc_energy(p, v_rc):
+    """Energy on the polarisation capacitance, C V_rc^2 / 2 (0 without the branch)."""
+    return 0.5 * p.rc_capacitance_f * v_rc * v_rc if p.rc_resistance_ohm > 0.0 else 0.0

@@ -17,11 +17,11 @@ step, new velocities, then new positions from the new velocities):
 import numpy as np
 
 from ._jit import jit
-from .battery import battery_step, electrical_state, max_discharge_power, power_limits
+from .battery import battery_step, electrical_state, max_discharge_power, power_limits, rc_energy
 from .brakes import brake_step
 from .clutches import generator_brake_capacity, solve_clutches
-from .driveline import coulomb_update, front_wheel_load, next_slip, tyre_force
-from .electric_machine import limit_to_bus_power, machine_step, stored_energy
+from .driveline import axle_loads, coulomb_update, next_slip, tyre_force
+from .electric_machine import limit_to_bus_power, machine_step, power_at_mean_speed, stored_energy
 from .engine import ENGINE_ON, engine_step, next_mode
 from .layout import (
     B_AERO, B_BATT_CHEM, B_BATT_LOSS, B_ACCESSORY, B_BRAKES, B_DAMPING, B_ENGINE_LOSS, B_FUEL,
@@ -44,13 +44,15 @@ from .road_load import aero_force, coulomb_force, grade_force, other_viscous_for
 
 # A battery power beyond its limit by less than this is rounding, not a violation.
 LIMIT_TOLERANCE_W = 1.0
+MAX_SPEED_M_S = 150.0  # beyond these the run has diverged (comparisons with NaN fail too)
+MAX_SHAFT_SPEED_RAD_S = 5000.0
 
 
 @jit
-def operating_mode(engine_on, gb_locked, gen_speed, gen_torque, mot_torque, wheel_torque):
+def operating_mode(engine_on, gb_locked, gen_speed, gen_torque, mot_speed, mot_torque, wheel_torque, speed):
     """MODEL.md §5, from the delivered torques and speeds."""
-    if mot_torque < 0.0 and wheel_torque < 0.0:
-        return MODE_REGEN
+    if mot_torque * mot_speed < 0.0 and wheel_torque * speed < 0.0:
+        return MODE_REGEN  # MG2 generates while the driveline brakes the car
     if not engine_on:
         return MODE_EV
     if gb_locked:
@@ -62,13 +64,14 @@ def operating_mode(engine_on, gb_locked, gen_speed, gen_torque, mot_torque, whee
 
 @jit
 def stored_mechanical_energy(p, x):
-    """Kinetic energy of every inertia, half-shaft spring energy and machine magnetic energy."""
+    """Kinetic energy of every inertia, half-shaft spring, machine magnetic and RC-branch energy."""
     dl = p.driveline
     e = kinetic_energy(p.planetary, x[S_OMEGA_ENG], x[S_OMEGA_MOT])
     e += 0.5 * dl.front_wheel_inertia_kg_m2 * (x[S_OMEGA_WR] ** 2 + x[S_OMEGA_WL] ** 2)
     e += 0.5 * p.translating_mass_kg * x[S_SPEED] ** 2
     e += 0.5 * dl.shaft_stiffness_nm_per_rad * x[S_TWIST] ** 2
     e += stored_energy(p.mg1, x, S_MG1) + stored_energy(p.mg2, x, S_MG2)
+    e += rc_energy(p.battery, x[S_V_RC])
     return e
 
 
@@ -119,7 +122,7 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
         pp, we_free, wm_free, gb_capacity, dt)
 
     # 3. tyres, front wheels, vehicle
-    n_front = front_wheel_load(dl, rl.mass_kg, grade, x[S_ACCEL])
+    n_front, n_rear = axle_loads(dl, rl.mass_kg, grade, x[S_ACCEL])
     vsx_r = w_r * r_w - v
     vsx_l = w_l * r_w - v
     f_r = tyre_force(dl, x[S_SLIP_R], vsx_r, v, mu_road, n_front)
@@ -136,7 +139,7 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     f_grade = grade_force(rl, grade)
     v_free = v + dt * (f_r + f_l - f_aero - f_other - f_grade) / m
     f_coulomb_roll = coulomb_force(rl, v, grade)
-    f_coulomb_brake = t_brake_rear / r_w
+    f_coulomb_brake = min(t_brake_rear / r_w, mu_road * n_rear)  # a locked rear axle slides at mu N
     v_new = coulomb_update(v_free, dt * (f_coulomb_roll + f_coulomb_brake) / m)
 
     # 4. positions from the new velocities
@@ -144,17 +147,20 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     x[S_SLIP_R] = next_slip(dl, x[S_SLIP_R], w_r_new * r_w - v_new, v_new, dt)
     x[S_SLIP_L] = next_slip(dl, x[S_SLIP_L], w_l_new * r_w - v_new, v_new, dt)
 
-    # 5. DC bus and battery
+    # 5. DC bus and battery: the machines' power at the step's mean speed, as the mechanics saw it
+    we_avg = 0.5 * (w_eng + w_eng_new)
+    wm_avg = 0.5 * (w_mot + w_mot_new)
+    wg_avg = 0.5 * (w_gen + generator_speed(pp, w_eng_new, w_mot_new))
+    p_gen = power_at_mean_speed(p.mg1, t_gen, wg_avg, loss_gen, p_gen)
+    p_mot = power_at_mean_speed(p.mg2, t_mot, wm_avg, loss_mot, p_mot)
     p_batt = p_gen + p_mot + bat.accessory_power_w
     dis_limit, chg_limit = power_limits(bat, tables, soc, temp)
     soc_new, v_rc, temp_new, current, voltage, loss_batt, p_chem, feasible = battery_step(
         bat, ocv, r_dis, r_chg, soc, x[S_V_RC], temp, p_batt, env[E_AMBIENT_K], dt)
+    loss_batt -= (rc_energy(bat, v_rc) - rc_energy(bat, x[S_V_RC])) / dt  # what C stored is not lost
     violation = p_batt > dis_limit + LIMIT_TOLERANCE_W or -p_batt > chg_limit + LIMIT_TOLERANCE_W
 
     # 6. energy books, every flow as (what was applied) x (mean velocity over the step)
-    we_avg = 0.5 * (w_eng + w_eng_new)
-    wm_avg = 0.5 * (w_mot + w_mot_new)
-    wg_avg = 0.5 * (w_gen + generator_speed(pp, w_eng_new, w_mot_new))
     wr_avg = 0.5 * (w_r + w_r_new)
     wl_avg = 0.5 * (w_l + w_l_new)
     v_avg = 0.5 * (v + v_new)
@@ -230,9 +236,12 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     out[O_TYRE_FORCE] = f_r + f_l
     out[O_TYRE_SLIP] = 0.5 * (x[S_SLIP_R] + x[S_SLIP_L])
     out[O_FRONT_LOAD] = 2.0 * n_front
-    out[O_MODE] = operating_mode(mode == ENGINE_ON, gb_locked, out[O_GEN_SPEED], t_gen, t_mot, t_drive)
-    fault = not (np.isfinite(v_new) and np.isfinite(w_eng_new) and np.isfinite(w_mot_new)
-                 and np.isfinite(soc_new) and np.isfinite(voltage))
+    out[O_MODE] = operating_mode(mode == ENGINE_ON, gb_locked, out[O_GEN_SPEED], t_gen, w_mot_new, t_mot,
+                                 t_drive, v_new)
+    # a fault: anything non-finite, or a state no road vehicle reaches (a step far too large diverges)
+    fault = not (abs(v_new) < MAX_SPEED_M_S and abs(w_eng_new) < MAX_SHAFT_SPEED_RAD_S
+                 and abs(w_mot_new) < MAX_SHAFT_SPEED_RAD_S and abs(w_r_new) < MAX_SHAFT_SPEED_RAD_S
+                 and abs(w_l_new) < MAX_SHAFT_SPEED_RAD_S and np.isfinite(soc_new) and np.isfinite(voltage))
     out[O_NUMERIC_FAULT] = 1.0 if fault else 0.0
     return fault
 

@@ -41,14 +41,22 @@ class DrivelineParams(NamedTuple):
     relaxation_length_m: float  # sigma
     low_speed_damping_n_s_per_m: float
     low_speed_damping_fade_m_s: float
+    sliding_slip: float  # transient slip at which a tread at rest slides, 1/(B C)
+
+
+def sliding_deflection_slip(b: float, c: float) -> float:
+    """Transient slip at which a tread at rest starts to slide: the deflection where the tyre's
+    linear stiffness C_k = B C D reaches the friction limit D (brush model), k = 1/(B C)."""
+    return 1.0 / (b * c)
 
 
 @jit
-def front_wheel_load(p, mass_kg, grade_angle, accel):
-    """Normal load on each front tyre [N] with longitudinal load transfer (>= 0)."""
-    static = mass_kg * GRAVITY_M_S2 * np.cos(grade_angle) * p.front_static_load_share
+def axle_loads(p, mass_kg, grade_angle, accel):
+    """(each front tyre, whole rear axle) normal loads [N] with longitudinal load transfer."""
+    total = mass_kg * GRAVITY_M_S2 * np.cos(grade_angle)
     transfer = mass_kg * (accel + GRAVITY_M_S2 * np.sin(grade_angle)) * p.cg_height_m / p.wheelbase_m
-    return 0.5 * max(static - transfer, 0.0)
+    front = min(max(total * p.front_static_load_share - transfer, 0.0), total)
+    return 0.5 * front, total - front
 
 
 @jit
@@ -65,9 +73,17 @@ def tyre_force(p, slip, slip_velocity, speed, mu_road, normal_load):
 
 @jit
 def next_slip(p, slip, slip_velocity, speed, dt):
-    """sigma dk/dt + |V| k = V_sx, implicit in the decay term (stable at any speed)."""
+    """sigma dk/dt + |V| k = V_sx, implicit in the decay term (stable at any speed).
+
+    Near standstill k is the tread deflection over sigma, and a tread cannot deflect past the
+    point where it slides: there |k| is held at that point, so that a wheel locked into a stop
+    does not leave a wound-up tyre pushing the stopped car.
+    """
     sigma = p.relaxation_length_m
-    return (slip + dt * slip_velocity / sigma) / (1.0 + dt * abs(speed) / sigma)
+    slip = (slip + dt * slip_velocity / sigma) / (1.0 + dt * abs(speed) / sigma)
+    if abs(speed) < p.low_speed_damping_fade_m_s:
+        slip = min(max(slip, -p.sliding_slip), p.sliding_slip)
+    return slip
 
 
 @jit
@@ -78,4 +94,6 @@ def coulomb_update(velocity_free, friction_impulse):
         return velocity_free - friction_impulse
     if velocity_free < -friction_impulse:
         return velocity_free + friction_impulse
+    if velocity_free != velocity_free:  # NaN: let the fault show, do not stop it
+        return velocity_free
     return 0.0

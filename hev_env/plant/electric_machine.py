@@ -115,6 +115,15 @@ def limit_to_bus_power(m1, m2, tables, t1, p1, t2, p2, omega1, omega2, v_dc, ava
 
 
 @jit
+def power_at_mean_speed(p, torque, omega_mean, loss, p_elec):
+    """Electrical power of the step for the energy books and the battery: the empirical model's
+    T omega + loss at the step's mean speed (what the mechanics were paid), the dq model's own."""
+    if p.model == MODEL_PMSM_DQ:
+        return p_elec
+    return torque * omega_mean + loss
+
+
+@jit
 def stored_energy(p, x, i0):
     if p.model == MODEL_PMSM_DQ:
         return magnetic_energy(p.pmsm, x, i0)

@@ -81,6 +81,9 @@ def engine_step(p, tables, x, i_lag, mode, torque_cmd, omega):
             t_des = 0.0
         indicated_des = t_des + t_fric
     else:
+        # fuel cut: combustion stops within a firing cycle, so the lag restarts from zero
+        x[i_lag] = 0.0
+        x[i_lag + 1] = 0.0
         indicated_des = 0.0
     indicated = lag_step(p.torque_lag, x, i_lag, indicated_des)
     brake_torque = indicated - t_fric

@@ -18,7 +18,7 @@ from .battery import KELVIN, BatteryParams, open_circuit_voltage
 from .brakes import BrakeParams
 from .clutches import GeneratorBrakeParams
 from .core import advance, stored_mechanical_energy
-from .driveline import DrivelineParams
+from .driveline import DrivelineParams, sliding_deflection_slip
 from .electric_machine import MODEL_EMPIRICAL, MODEL_PMSM_DQ, MachineParams
 from .engine import ENGINE_OFF, EngineParams
 from .lags import LagParams, discretise_lag
@@ -31,6 +31,8 @@ RPM = np.pi / 30.0  # rad/s per rpm
 
 #: Plant step chosen by the convergence study (README, scripts/convergence_study.py).
 DEFAULT_DT_S = 0.001
+MIN_DT_S = 1e-5
+MAX_DT_S = 0.005  # the explicit tyre and half-shaft modes lose stability near 7 ms
 
 
 class PlantParams(NamedTuple):
@@ -47,7 +49,9 @@ class PlantParams(NamedTuple):
 
 
 def _lag(cfg: LagConfig, dt: float) -> LagParams:
-    return discretise_lag(cfg.order, dt, cfg.time_constant_s, cfg.damping_ratio, cfg.natural_frequency_rad_s)
+    if cfg.order == 1:
+        return discretise_lag(1, dt, tau_s=cfg.time_constant_s)
+    return discretise_lag(2, dt, zeta=cfg.damping_ratio, wn_rad_s=cfg.natural_frequency_rad_s)
 
 
 def _machine(cfg: MachineConfig, dt: float, tb: TableBuilder) -> MachineParams:
@@ -140,6 +144,7 @@ def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> tuple[Pl
         relaxation_length_m=wt.relaxation_length_m,
         low_speed_damping_n_s_per_m=wt.low_speed_damping_n_s_per_m,
         low_speed_damping_fade_m_s=wt.low_speed_damping_fade_m_s,
+        sliding_slip=sliding_deflection_slip(wt.magic_formula_b, wt.magic_formula_c),
     )
     road = RoadLoadParams(
         mass_kg=body.test_mass_kg,
@@ -160,6 +165,28 @@ def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> tuple[Pl
     return params, tb.build()
 
 
+ENV_LIMITS = {  # environment input: (low, high), both inclusive
+    "grade": (-0.3, 0.3),
+    "mu_road": (0.05, 1.5),
+    "ambient_temp_k": (223.15, 333.15),
+}
+
+
+def check_inputs(commands: np.ndarray, env: np.ndarray) -> None:
+    """One clear error for a non-finite command or an environment input out of its range."""
+    bad = ~np.isfinite(commands)
+    if bad.any():
+        row, col = map(int, np.argwhere(bad)[0])
+        raise ValueError(f"command {L.COMMAND_NAMES[col]} = {commands[row, col]!r} at row {row} is not a finite number")
+    for col, name in enumerate(L.ENV_NAMES):
+        lo, hi = ENV_LIMITS[name]
+        values = env[:, col]
+        outside = ~((values >= lo) & (values <= hi))  # NaN fails both comparisons
+        if outside.any():
+            row = int(np.flatnonzero(outside)[0])
+            raise ValueError(f"environment input {name} = {values[row]!r} at row {row} is not allowed: expected {lo:g} to {hi:g}")
+
+
 class Plant:
     """One power-split plant: parameters, state and energy books, advanced at a fixed step.
 
@@ -170,8 +197,9 @@ class Plant:
 
     def __init__(self, vehicle: Vehicle | str = "escape_hybrid_2005", dt_s: float = DEFAULT_DT_S,
                  overrides: Mapping | None = None):
-        if not (np.isfinite(dt_s) and 1e-5 <= dt_s <= 0.02):
-            raise ValueError(f"plant step dt_s = {dt_s!r} is not allowed: expected 1e-5 <= dt_s <= 0.02 s")
+        if not (np.isfinite(dt_s) and MIN_DT_S <= dt_s <= MAX_DT_S):
+            raise ValueError(f"plant step dt_s = {dt_s!r} is not allowed: expected {MIN_DT_S:g} <= dt_s <= {MAX_DT_S:g} s "
+                             "(the tyre and half-shaft modes go unstable near 7 ms)")
         if isinstance(vehicle, Vehicle):
             if overrides:
                 raise ValueError("overrides apply to a vehicle loaded by name or path; pass load_vehicle(name, overrides) instead")
@@ -212,6 +240,7 @@ class Plant:
         held for ``steps_per_row`` plant steps; returns the (n, OUTPUT_SIZE) outputs."""
         commands = np.ascontiguousarray(commands, dtype=np.float64)
         env = np.ascontiguousarray(env, dtype=np.float64)
+        check_inputs(commands, env)
         outputs = np.full((commands.shape[0], L.OUTPUT_SIZE), np.nan)
         done = advance(self.params, self.tables, self.state, self.books, commands, env, int(steps_per_row), self.dt_s, outputs)
         if done < commands.shape[0]:

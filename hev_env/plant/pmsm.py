@@ -55,19 +55,43 @@ def q_current_for_torque(q, torque, i_d):
 
 
 @jit
+def _voltage_excess(q, torque_ref, i_d, flux_limit):
+    """Steady-state flux magnitude squared minus its limit, at I_d with the I_q of the torque."""
+    i_q = q_current_for_torque(q, torque_ref, i_d)
+    flux_d = q.pm_flux_linkage_wb + q.d_inductance_h * i_d
+    flux_q = q.q_inductance_h * i_q
+    return flux_d * flux_d + flux_q * flux_q - flux_limit * flux_limit
+
+
+@jit
 def current_references(q, torque_ref, omega_e, v_dc):
-    """(I_d, I_q) references for a torque: I_d = 0 below base speed, field weakening above."""
-    v_max = VOLTAGE_MARGIN * v_dc / SQRT3
+    """(I_d, I_q) references for a torque: I_d = 0 below base speed; above it, field weakening
+    with the most negative I_d needed to keep the steady-state voltage on the bus limit (found
+    by bisection: the flux falls monotonically as I_d goes negative, down to -psi/L_d). Where
+    even that is not enough the torque is cut to what the voltage allows."""
     w = abs(omega_e)
     i_d = 0.0
-    i_q = q_current_for_torque(q, torque_ref, i_d)
     if w > 1e-9:
-        for _ in range(4):  # fixed-point passes: I_d for the voltage at this I_q, then I_q for the torque
-            flux_q = q.q_inductance_h * i_q
-            room = (v_max / w) ** 2 - flux_q * flux_q
-            i_d_fw = (np.sqrt(max(room, 0.0)) - q.pm_flux_linkage_wb) / q.d_inductance_h
-            i_d = max(min(0.0, i_d_fw), -q.max_current_a)
-            i_q = q_current_for_torque(q, torque_ref, i_d)
+        flux_limit = VOLTAGE_MARGIN * v_dc / SQRT3 / w
+        if _voltage_excess(q, torque_ref, 0.0, flux_limit) > 0.0:
+            lo = max(-q.pm_flux_linkage_wb / q.d_inductance_h, -q.max_current_a)
+            if _voltage_excess(q, torque_ref, lo, flux_limit) > 0.0:
+                i_d = lo  # torque unreachable at this speed: strongest weakening, I_q from the voltage
+                flux_d = q.pm_flux_linkage_wb + q.d_inductance_h * i_d
+                i_q_v = np.sqrt(max(flux_limit * flux_limit - flux_d * flux_d, 0.0)) / q.q_inductance_h
+                i_q = min(abs(q_current_for_torque(q, torque_ref, i_d)), i_q_v)
+                i_q = i_q if torque_ref >= 0.0 else -i_q
+                i_q_max = np.sqrt(max(q.max_current_a**2 - i_d * i_d, 0.0))
+                return i_d, min(max(i_q, -i_q_max), i_q_max)
+            hi = 0.0
+            for _ in range(40):
+                mid = 0.5 * (lo + hi)
+                if _voltage_excess(q, torque_ref, mid, flux_limit) > 0.0:
+                    hi = mid
+                else:
+                    lo = mid
+            i_d = lo
+    i_q = q_current_for_torque(q, torque_ref, i_d)
     i_q_max = np.sqrt(max(q.max_current_a**2 - i_d * i_d, 0.0))
     return i_d, min(max(i_q, -i_q_max), i_q_max)
 

@@ -50,3 +50,22 @@ def test_field_weakening_keeps_the_voltage_within_the_bus():
     x, rows = run(Q, 30.0, omega, 300.0, 400)
     assert x[I_D] < -10.0
     assert rows[-1, 0] == pytest.approx(30.0, rel=0.02)
+
+
+def test_torque_has_the_commanded_sign_across_the_speed_range():
+    """250 N m asked on a 290 V bus: delivered in full at low speed, then falling with speed as
+    the voltage limits it - never reversed."""
+    from hev_env import Plant
+    from hev_env.plant import layout as L
+
+    q = Plant("escape_hybrid_2005", overrides={"mg2.model": "pmsm_dq"}).params.mg2.pmsm
+    torques = []
+    for rpm in (500, 1230, 1500, 2000, 3000, 5000, 8000):
+        x = np.zeros(7)
+        for _ in range(300):
+            t, _, _ = pmsm_step(q, x, 0, 250.0, rpm * np.pi / 30, 290.0, 1e-3)
+        torques.append(t)
+    torques = np.array(torques)
+    assert torques[0] == pytest.approx(250.0, rel=1e-3)
+    assert (torques > 0).all()
+    assert (np.diff(torques) <= 1e-6).all()

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from hev_env import Plant
+from hev_env.plant import layout as L
 from hev_env.plant.road_load import GRAVITY_M_S2
 
 
@@ -115,3 +116,78 @@ def test_output_and_book_indices_match_their_names():
     constants = [v for k, v in vars(L).items() if k.startswith("O_") and k != "O"]
     assert sorted(constants) == list(range(L.OUTPUT_SIZE))
     assert L.B["grade"] == L.B_GRADE and L.B["stored_initial"] == L.B_STORED_INITIAL
+
+
+def test_braking_on_a_slippery_road_is_limited_by_grip():
+    """7000 N m of brake at 20 m/s on mu 0.3: front wheels lock, the rear axle slides, and the
+    car decelerates at no more than mu g (plus the road load)."""
+    plant = Plant("escape_hybrid_2005")
+    plant.reset(speed_mps=20.0)
+    trace = plant.run({"brake_torque_nm": 7000.0}, duration_s=1.5, sample_dt_s=0.01, mu_road=0.3)
+    decel = -(trace.speed_mps.iloc[-1] - trace.speed_mps.iloc[50]) / (trace.time_s.iloc[-1] - trace.time_s.iloc[50])
+    assert decel < 0.3 * GRAVITY_M_S2 * 1.1
+    assert decel > 0.3 * GRAVITY_M_S2 * 0.7
+
+
+def test_a_locked_wheel_stop_leaves_only_the_tread_deflection():
+    """Brake to rest with locked wheels, then release. The tread stays sheared as far as it can
+    before it slides, sigma / (B C), and springs back once: the car rocks back by no more than
+    twice that and comes to rest (without the limit a locked stop leaves k = -1, a 35 cm shear)."""
+    plant = Plant("escape_hybrid_2005")
+    plant.reset(speed_mps=10.0)
+    plant.run({"brake_torque_nm": 7000.0}, duration_s=5.0, sample_dt_s=0.1, mu_road=0.5)
+    assert plant.state[4] == 0.0
+    wt = plant.vehicle.wheels
+    deflection = wt.relaxation_length_m / (wt.magic_formula_b * wt.magic_formula_c)
+    trace = plant.run({}, duration_s=5.0, sample_dt_s=0.01, mu_road=0.5)
+    moved = trace.distance_m.to_numpy() - trace.distance_m.iloc[0]
+    assert np.abs(moved).max() < 2.0 * deflection
+    assert (trace.speed_mps.iloc[-100:] == 0.0).all()
+    assert abs(plant.energy_balance()["residual_fraction"]) < 1e-3
+
+
+def test_engine_torque_stops_at_fuel_cut(escape):
+    plant = Plant(escape)
+    plant.reset(engine_speed_rpm=2000)
+    on = {"fuel_on": 1.0, "engine_torque_nm": 120.0, "brake_torque_nm": 7000.0,
+          "mg1_torque_nm": -120.0 / plant.params.planetary.a}
+    plant.run(on, duration_s=1.0, sample_dt_s=0.01)
+    cut = plant.run({**on, "fuel_on": 0.0, "mg1_torque_nm": 0.0}, duration_s=0.05, sample_dt_s=0.001)
+    assert (cut.engine_torque_nm <= 0.0).all()
+    assert (cut.fuel_rate_kg_s == 0.0).all()
+
+
+def test_reversing_under_power_is_not_regeneration(plant):
+    trace = plant.run({"mg2_torque_nm": -100.0}, duration_s=4.0, sample_dt_s=0.1)
+    assert trace.speed_mps.iloc[-1] < -1.0
+    assert (trace["mode"] != L.MODE_REGEN).all()
+    assert abs(plant.energy_balance()["residual_fraction"]) < 1e-3
+
+
+def test_step_size_is_limited_to_where_the_plant_is_stable():
+    with pytest.raises(ValueError, match="dt_s"):
+        Plant("escape_hybrid_2005", dt_s=0.01)
+    plant = Plant("escape_hybrid_2005", dt_s=0.005)  # the largest allowed: still stable
+    plant.reset(speed_mps=0.5)
+    coast = plant.run({}, duration_s=10.0, sample_dt_s=0.1)
+    assert coast.speed_mps.max() <= 0.5 and coast.speed_mps.iloc[-1] == 0.0
+    launch = plant.run({"mg2_torque_nm": 1e4}, duration_s=5.0, sample_dt_s=0.1)
+    assert np.isfinite(launch.to_numpy()).all() and launch.speed_mps.iloc[-1] > 10.0
+
+
+def test_environment_inputs_are_checked(plant):
+    with pytest.raises(ValueError, match="mu_road"):
+        plant.run({}, duration_s=0.1, mu_road=float("nan"))
+    with pytest.raises(ValueError, match="mu_road"):
+        plant.run({}, duration_s=0.1, mu_road=-0.5)
+    with pytest.raises(ValueError, match="mg2_torque_nm"):
+        plant.run({"mg2_torque_nm": float("inf")}, duration_s=0.1)
+
+
+@pytest.mark.parametrize("model", ["empirical", "pmsm_dq"])
+def test_energy_residual_of_a_launch_is_small(model):
+    plant = Plant("escape_hybrid_2005", overrides={"mg2.model": model, "mg1.model": model})
+    trace = plant.run({"mg2_torque_nm": 120.0, "mg1_torque_nm": -20.0}, duration_s=8.0, sample_dt_s=0.1)
+    assert trace.speed_mps.iloc[-1] > 10.0
+    limit = 2e-5 if model == "empirical" else 1e-3  # the dq model holds the speed over a plant step
+    assert abs(plant.energy_balance()["residual_fraction"]) < limit
