@@ -221,7 +221,7 @@ class ControlConfig:
     engine_on_power_w: float = number(0.0, 20000.0, default=500.0)
     engine_speed_bandwidth_rad_s: float = number(0.5, 50.0, default=6.0)
     engine_speed_damping_ratio: float = number(0.3, 3.0, default=1.0)
-    engine_start_speed_rpm: float = number(0.0, 3000.0, default=1000.0)
+    engine_speed_ramp_rpm_per_s: float = number(50.0, 20000.0, default=1500.0)
     soc_engine_forced_on: float = number(0.0, 1.0, default=0.35)
     forced_charge_power_w: float = number(0.0, 50000.0, default=8000.0)
     regen_min_speed_m_s: float = number(0.0, 10.0, default=1.0)

@@ -1,0 +1,123 @@
+"""Rule-based vehicle system controller (VSC): the supervisory baseline.
+
+Engine on/off from the power demand, the speed and the SOC, with hysteresis and minimum on and
+off times; when on, the engine is asked for the demand plus a SOC-regulating term
+``soc_gain_w * (soc_target - soc)``; the generator brake (parallel mode) at steady cruise where
+the fixed ratio keeps the engine in its efficient range. Parameters: ``rule_based.yaml`` beside
+this file, or any mapping / YAML file with the same keys.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
+from hev_env.control.operating_line import optimal_operating_line
+from hev_env.plant.road_load import GRAVITY_M_S2
+from hev_env.schema import Choice, Section, load, non_negative, number, positive, spec
+
+
+@dataclass(frozen=True, kw_only=True)
+class ParallelConfig:
+    enabled: bool = spec(Choice((True, False)), default=True)
+    min_speed_mps: float = non_negative(22.0)
+    max_accel_mps2: float = non_negative(0.2)
+    min_power_w: float = non_negative(10000.0)
+    max_power_w: float = positive(45000.0)
+
+
+@dataclass(frozen=True, kw_only=True)
+class RuleConfig:
+    soc_target: float = number(0.0, 1.0)
+    soc_gain_w: float = non_negative()
+    soc_low: float = number(0.0, 1.0)
+    engine_on_power_w: float = non_negative()
+    engine_off_power_w: float = non_negative()
+    ev_max_speed_mps: float = non_negative()
+    ev_speed_hysteresis_mps: float = non_negative()
+    min_on_time_s: float = non_negative()
+    min_off_time_s: float = non_negative()
+    engine_min_power_w: float = non_negative()
+    parallel: ParallelConfig = spec(Section(ParallelConfig), default=ParallelConfig())
+
+    def check_consistency(self):
+        if self.engine_off_power_w > self.engine_on_power_w:
+            return ("engine_off_power_w", self.engine_off_power_w,
+                    f"expected <= engine_on_power_w ({self.engine_on_power_w:g}) for hysteresis")
+        return None
+
+
+def load_rule_config(source: str | Path | Mapping | None = None, overrides: Mapping[str, Any] | None = None) -> RuleConfig:
+    if source is None:
+        text = resources.files("agents").joinpath("rule_based.yaml").read_text()
+        raw, name = yaml.safe_load(text), "rule_based.yaml"
+    elif isinstance(source, Mapping):
+        raw, name = dict(source), "rule config"
+    else:
+        raw, name = yaml.safe_load(Path(source).read_text()), str(source)
+    raw = dict(raw)
+    for key, value in (overrides or {}).items():
+        raw[key] = value
+    return load(RuleConfig, raw, name)
+
+
+class RuleBasedVSC(SupervisoryController):
+    name = "rule"
+
+    def __init__(self, config: RuleConfig | str | Path | Mapping | None = None):
+        self.config = config if isinstance(config, RuleConfig) else load_rule_config(config)
+        self._engine_on = False
+        self._since_switch_s = 1e9
+
+    def reset(self, vehicle, cycle, control_dt_s: float) -> None:
+        self.dt = control_dt_s
+        self._engine_on = False
+        self._since_switch_s = 1e9
+        body = vehicle.vehicle
+        self._mass = body.test_mass_kg
+        self._road = body
+        self._max_power = optimal_operating_line(vehicle.engine).max_power_w
+        self._has_gen_brake = vehicle.generator_brake.capacity_nm > 0
+
+    def _road_power(self, v: float, a: float, grade: float) -> float:
+        b = self._road
+        force = (self._mass * a + 0.5 * b.air_density_kg_m3 * b.drag_coefficient * b.frontal_area_m2 * v * v
+                 + GRAVITY_M_S2 * self._mass * (b.rolling_coeff * (v > 0.1) + np.sin(np.arctan(grade)))
+                 + b.b0_n * (v > 0.1) + b.b1_n_per_m_s * v + b.b2_n_per_m2_s2 * v * v)
+        return force * v
+
+    def act(self, s: SupervisoryInput) -> SupervisoryCommand:
+        c = self.config
+        accel = (s.target_speed_next_mps - s.target_speed_mps) / self.dt
+        preview = self._road_power(0.5 * (s.target_speed_mps + s.target_speed_next_mps), accel, s.grade)
+        demand = max(s.demand_power_w, preview)  # the driver now, or what the cycle is about to ask
+        self._since_switch_s += self.dt
+
+        want = self._engine_on
+        fast = s.speed_mps > c.ev_max_speed_mps
+        slow = s.speed_mps < c.ev_max_speed_mps - c.ev_speed_hysteresis_mps
+        if not self._engine_on:
+            want = demand > c.engine_on_power_w or fast or s.soc < c.soc_low
+            if want and self._since_switch_s < c.min_off_time_s and s.soc >= c.soc_low:
+                want = demand > 2.0 * c.engine_on_power_w  # a hard acceleration overrides the dwell
+        else:
+            stop = demand < c.engine_off_power_w and slow and s.soc > c.soc_low
+            want = not (stop and self._since_switch_s >= c.min_on_time_s)
+        if want != self._engine_on:
+            self._engine_on = want
+            self._since_switch_s = 0.0
+        if not self._engine_on:
+            return SupervisoryCommand(0.0, False)
+
+        power = demand + c.soc_gain_w * (c.soc_target - s.soc)
+        power = float(min(max(power, c.engine_min_power_w), self._max_power))
+        p = c.parallel
+        parallel = (p.enabled and self._has_gen_brake and s.speed_mps >= p.min_speed_mps
+                    and abs(accel) <= p.max_accel_mps2 and p.min_power_w <= power <= p.max_power_w)
+        return SupervisoryCommand(power, parallel)

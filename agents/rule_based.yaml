@@ -1,0 +1,18 @@
+# Rule-based vehicle system controller (agents/rule_based.py). Every value is an engineering
+# choice (EST), tuned on ftp75/hwfet for charge-sustaining operation.
+soc_target: 0.60                 # the SOC the SOC-regulating term steers to
+soc_gain_w: 150000               # engine power added per unit of SOC below the target (W)
+soc_low: 0.50                    # below this the engine stays on to recharge
+engine_on_power_w: 10000         # start the engine when the demand exceeds this (W) ...
+engine_off_power_w: 5000         # ... and stop it when the demand falls below this
+ev_max_speed_mps: 11.2           # 25 mph: above it the engine runs (electric-only limit of the Escape)
+ev_speed_hysteresis_mps: 1.5
+min_on_time_s: 6.0
+min_off_time_s: 3.0
+engine_min_power_w: 6000         # a running engine is asked at least this (below it the line is inefficient)
+parallel:                        # generator brake at steady cruise
+  enabled: true
+  min_speed_mps: 22.0            # fixed-ratio engine speed high enough for the power
+  max_accel_mps2: 0.2
+  min_power_w: 10000
+  max_power_w: 45000

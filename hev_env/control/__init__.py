@@ -1,0 +1,8 @@
+"""Driver model, low-level powertrain control and the supervisory interface."""
+
+from .supervisory import (
+    CONTROLLERS, SupervisoryCommand, SupervisoryController, SupervisoryInput, make_controller, register_controller,
+)
+
+__all__ = ["SupervisoryCommand", "SupervisoryController", "SupervisoryInput", "make_controller",
+           "register_controller", "CONTROLLERS"]

@@ -1,0 +1,133 @@
+"""The compiled drive loop: driver, low-level control and plant, at the plant step, for one
+control step of a held supervisory command. Python is entered once per control step."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+from ..params import Vehicle
+from ..plant._jit import jit
+from ..plant.core import plant_step
+from ..plant.engine import ENGINE_ON
+from ..plant.layout import (
+    E_AMBIENT_K, E_GRADE, E_MU_ROAD, ENV_SIZE, COMMAND_SIZE, O_ENG_MODE, O_ENG_TORQUE, O_FUEL_RATE, O_GB_LOCKED,
+    O_MODE, O_SPEED, OUTPUT_SIZE, S_OMEGA_WL, S_OMEGA_WR, S_SPEED, S_TIME, S_V_TERM,
+)
+from ..plant.maps import TableBuilder
+from ..plant.plant import Plant
+from .driver import DriverParams, driver_step
+from .layout import (
+    K_ENGINE_ON_STEPS, K_ENGINE_STARTS, K_ENGINE_TORQUE, K_ENGINE_WAS_ON, K_ERR_MAX, K_ERR_SQ_SUM, K_GB_LOCKED,
+    K_MODE_STEPS, K_OVERRIDE_STEPS, K_STEPS, R_ACCEL_PEDAL, R_BRAKE_PEDAL, R_DEMAND_POWER, R_FUEL_STEP,
+    R_OVERRIDES, R_TARGET, R_WHEEL_DEMAND, ROW_SIZE,
+)
+from .low_level import LowLevelParams, low_level_step
+from .operating_line import OperatingLine, optimal_operating_line
+
+RPM = np.pi / 30.0
+
+
+class ControlParams(NamedTuple):
+    driver: DriverParams
+    low_level: LowLevelParams
+
+
+def build_control_params(vehicle: Vehicle, plant: Plant) -> tuple[ControlParams, np.ndarray, OperatingLine]:
+    """Driver and low-level parameters for ``plant``; returns them, the plant's tables extended
+    with the control's own, and the optimal operating line."""
+    p = plant.params
+    tb = TableBuilder()
+    tb.add(plant.tables)  # the plant's offsets stay valid
+    line = optimal_operating_line(vehicle.engine)
+    ll = vehicle.control
+    wn = ll.engine_speed_bandwidth_rad_s
+    low_level = LowLevelParams(
+        engine_on_power_w=ll.engine_on_power_w,
+        engine_max_power_w=line.max_power_w,
+        operating_line=tb.curve(line.power_w, line.speed_rad_s),
+        idle_speed_rad_s=vehicle.engine.idle_speed_rpm * RPM,
+        engine_max_speed_rad_s=vehicle.engine.max_speed_rpm * RPM,
+        mg1_max_speed_rad_s=vehicle.mg1.max_speed_rpm * RPM,
+        speed_kp_per_s=2.0 * ll.engine_speed_damping_ratio * wn,
+        speed_ki_per_s2=wn * wn,
+        speed_ramp_rad_s2=ll.engine_speed_ramp_rpm_per_s * RPM,
+        soc_engine_forced_on=ll.soc_engine_forced_on,
+        forced_charge_power_w=ll.forced_charge_power_w,
+        regen_min_speed_m_s=ll.regen_min_speed_m_s,
+        regen_full_speed_m_s=ll.regen_full_speed_m_s,
+        gen_brake_fitted=vehicle.generator_brake.capacity_nm > 0.0,
+        gen_brake_engage_slip_rad_s=vehicle.generator_brake.engage_max_slip_rpm * RPM,
+    )
+    r = p.driveline.wheel_radius_m
+    dr = p.planetary.drive_ratio
+    m_eq = (p.translating_mass_kg + 2.0 * p.driveline.front_wheel_inertia_kg_m2 / r**2
+            + p.planetary.j_mot_eff / (dr * r) ** 2)
+    t_eng_peak = float(vehicle.engine.max_torque.y.max())
+    d = vehicle.driver
+    driver = DriverParams(
+        speed_gain_per_s=d.speed_gain_per_s,
+        integral_gain_per_s2=d.integral_gain_per_s2,
+        preview_s=d.preview_s,
+        hold_brake_share=d.hold_brake_share,
+        stop_speed_m_s=d.stop_speed_m_s,
+        equivalent_mass_kg=m_eq,
+        engine_axle_torque_nm=t_eng_peak / (1.0 + p.planetary.rho) * vehicle.transmission.ring_to_axle_ratio,
+        system_power_w=line.max_power_w + vehicle.battery.discharge_power_max_w,
+        brake_max_torque_nm=vehicle.brakes.max_torque_nm,
+    )
+    return ControlParams(driver, low_level), tb.build(), line
+
+
+@jit
+def drive(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt,
+          power_request, gen_brake_request, mu_road, ambient_k, row):
+    """Run ``steps`` plant steps with the driver following the cycle and the low-level control
+    serving the held supervisory command; fill ``row``. Returns False on a numerical fault."""
+    cmd = np.zeros(COMMAND_SIZE)
+    env = np.zeros(ENV_SIZE)
+    out = np.zeros(OUTPUT_SIZE)
+    env[E_MU_ROAD] = mu_road
+    env[E_AMBIENT_K] = ambient_k
+    flags = 0
+    fuel = 0.0
+    target = accel = brake = demand = 0.0
+    for _ in range(steps):
+        t = x[S_TIME]
+        grade = np.interp(t, cycle_t, cycle_g)
+        env[E_GRADE] = grade
+        speed = x[S_SPEED]
+        target, accel, brake, demand = driver_step(cp.driver, p, tables, cs, cycle_t, cycle_v, t, speed,
+                                                   np.arctan(grade), x[S_V_TERM], dt)
+        step_flags = low_level_step(cp.low_level, p, tables, x, cs, power_request, gen_brake_request, demand,
+                                    speed, dt, cmd)
+        flags |= step_flags
+        if plant_step(p, tables, x, books, cmd, env, dt, out):
+            row[:OUTPUT_SIZE] = out
+            return False
+        cs[K_ENGINE_TORQUE] = out[O_ENG_TORQUE]
+        cs[K_GB_LOCKED] = out[O_GB_LOCKED]
+        engine_on = out[O_ENG_MODE] == ENGINE_ON
+        if engine_on and cs[K_ENGINE_WAS_ON] == 0.0:
+            cs[K_ENGINE_STARTS] += 1.0
+        cs[K_ENGINE_WAS_ON] = 1.0 if engine_on else 0.0
+        cs[K_ENGINE_ON_STEPS] += 1.0 if engine_on else 0.0
+        cs[K_STEPS] += 1.0
+        cs[K_MODE_STEPS + int(out[O_MODE])] += 1.0
+        for bit in range(8):
+            if step_flags & (1 << bit):
+                cs[K_OVERRIDE_STEPS + bit] += 1.0
+        err = np.interp(x[S_TIME], cycle_t, cycle_v) - out[O_SPEED]
+        cs[K_ERR_SQ_SUM] += err * err
+        cs[K_ERR_MAX] = max(cs[K_ERR_MAX], abs(err))
+        fuel += out[O_FUEL_RATE] * dt
+    row[:OUTPUT_SIZE] = out
+    row[R_TARGET] = target
+    row[R_ACCEL_PEDAL] = accel
+    row[R_BRAKE_PEDAL] = brake
+    row[R_WHEEL_DEMAND] = demand
+    row[R_DEMAND_POWER] = demand * 0.5 * (x[S_OMEGA_WR] + x[S_OMEGA_WL])
+    row[R_OVERRIDES] = flags
+    row[R_FUEL_STEP] = fuel
+    return True

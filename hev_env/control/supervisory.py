@@ -1,0 +1,72 @@
+"""The supervisory controller interface: where a rule, ECMS, DP or an RL agent plugs in.
+
+Once per control step the simulation hands the controller a :class:`SupervisoryInput` and gets
+back a :class:`SupervisoryCommand`: the engine power request (zero or below a small threshold:
+engine off, EV) and the generator-brake request. The low-level control does the rest.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+
+from ..errors import ConfigError
+
+
+@dataclass(frozen=True)
+class SupervisoryInput:
+    time_s: float
+    speed_mps: float
+    target_speed_mps: float
+    target_speed_next_mps: float  # the cycle's target one control step ahead
+    accel_mps2: float
+    demand_power_w: float  # the driver's wheel power demand at the end of the last step
+    grade: float
+    soc: float
+    battery_temp_c: float
+    discharge_limit_w: float
+    charge_limit_w: float
+    engine_on: bool
+    engine_speed_rad_s: float
+    gen_brake_locked: bool
+
+
+@dataclass(frozen=True)
+class SupervisoryCommand:
+    engine_power_w: float
+    gen_brake: bool = False
+
+
+class SupervisoryController:
+    """Base class: override :meth:`act`; :meth:`reset` is called before each run."""
+
+    name = "controller"
+
+    def reset(self, vehicle, cycle, control_dt_s: float) -> None:
+        pass
+
+    def act(self, inputs: SupervisoryInput) -> SupervisoryCommand:
+        raise NotImplementedError
+
+
+# Controllers by name, as "module:attribute" so that naming one imports only what it needs.
+CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC"}
+
+
+def register_controller(name: str, entry_point: str) -> None:
+    CONTROLLERS[name] = entry_point
+
+
+def make_controller(spec) -> SupervisoryController:
+    """A controller object, or one built by registered name (``"rule"``)."""
+    if isinstance(spec, SupervisoryController) or hasattr(spec, "act"):
+        return spec
+    name = str(spec)
+    if name not in CONTROLLERS:
+        import difflib
+
+        close = difflib.get_close_matches(name, list(CONTROLLERS), n=1)
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise ConfigError(f"unknown controller {name!r}{hint} (available: {', '.join(CONTROLLERS)})")
+    module, attr = CONTROLLERS[name].split(":")
+    return getattr(importlib.import_module(module), attr)()

@@ -1,0 +1,215 @@
+"""``simulate()``: a supervisory controller drives a vehicle over a cycle; a trace and metrics.
+
+Data flow, one control step at a time: cycle -> driver -> supervisory command (the controller)
+-> low-level control -> plant substeps (all compiled, in ``control.loop.drive``) -> a trace row.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass
+from typing import Any, Callable, Mapping
+
+import numpy as np
+import pandas as pd
+
+from .control import layout as CL
+from .control.loop import build_control_params, drive
+from .control.supervisory import SupervisoryInput, make_controller
+from .cycles import Cycle, load_cycle
+from .errors import ConfigError
+from .params import Vehicle, load_vehicle
+from .plant import layout as PL
+from .plant.battery import KELVIN, power_limits
+from .plant.plant import DEFAULT_DT_S, Plant
+
+RPM = np.pi / 30.0
+MPH_60 = 26.8224  # m/s
+GALLON_L = 3.785411784
+KM_PER_MILE = 1.609344
+CHARGING_PATH_EFFICIENCY = 0.85  # MG1 + inverter + battery, when the engine recharges the battery
+
+TRACE_COLUMNS = {  # trace column: (row column, scale)
+    "time_s": ("time_s", 1.0),
+    "target_speed_mps": ("target_speed_mps", 1.0),
+    "speed_mps": ("speed_mps", 1.0),
+    "accel_mps2": ("accel_mps2", 1.0),
+    "accel_pedal": ("accel_pedal", 1.0),
+    "brake_pedal": ("brake_pedal", 1.0),
+    "wheel_torque_nm": ("wheel_torque_nm", 1.0),
+    "wheel_torque_demand_nm": ("wheel_torque_demand_nm", 1.0),
+    "engine_speed_rpm": ("engine_speed_rad_s", 1.0 / RPM),
+    "engine_torque_nm": ("engine_torque_nm", 1.0),
+    "generator_speed_rpm": ("generator_speed_rad_s", 1.0 / RPM),
+    "generator_torque_nm": ("generator_torque_nm", 1.0),
+    "motor_speed_rpm": ("motor_speed_rad_s", 1.0 / RPM),
+    "motor_torque_nm": ("motor_torque_nm", 1.0),
+    "battery_power_kw": ("battery_power_w", 1e-3),
+    "battery_voltage_v": ("battery_voltage_v", 1.0),
+    "battery_current_a": ("battery_current_a", 1.0),
+    "soc": ("soc", 1.0),
+    "battery_temp_c": ("battery_temp_k", 1.0),  # offset applied below
+    "fuel_rate_gps": ("fuel_rate_kg_s", 1e3),
+    "fuel_g_step": ("fuel_kg_step", 1e3),
+    "gen_brake_engaged": ("gen_brake_locked", 1.0),
+    "friction_brake_torque_nm": ("front_brake_torque_nm", 1.0),
+    "engine_power_request_kw": (None, 1e-3),
+    "overrides": ("overrides", 1.0),
+}
+
+
+@dataclass
+class Result:
+    """The outcome of :func:`simulate`: one trace row per control step, and the run's metrics."""
+
+    trace: pd.DataFrame
+    metrics: dict
+    vehicle: Vehicle
+    cycle: Cycle
+
+
+def _supervisory_input(x: np.ndarray, row: np.ndarray | None, cycle: Cycle, t: float, dt_ctrl: float,
+                       plant: Plant, limits) -> SupervisoryInput:
+    pp = plant.params.planetary
+    return SupervisoryInput(
+        time_s=t,
+        speed_mps=float(x[PL.S_SPEED]),
+        target_speed_mps=float(cycle.target_speed(t)),
+        target_speed_next_mps=float(cycle.target_speed(t + dt_ctrl)),
+        accel_mps2=float(x[PL.S_ACCEL]),
+        demand_power_w=float(row[CL.R_DEMAND_POWER]) if row is not None else 0.0,
+        grade=float(np.interp(t, cycle.time_s, cycle.grade)),
+        soc=float(x[PL.S_SOC]),
+        battery_temp_c=float(x[PL.S_BATT_TEMP] - KELVIN),
+        discharge_limit_w=limits[0],
+        charge_limit_w=limits[1],
+        engine_on=bool(row is not None and row[PL.O_ENG_MODE] == 2),
+        engine_speed_rad_s=float(x[PL.S_OMEGA_ENG]),
+        gen_brake_locked=bool(row is not None and row[PL.O_GB_LOCKED] > 0.5),
+    )
+
+
+def simulate(vehicle: Vehicle | str = "escape_hybrid_2005", cycle: Cycle | str = "ftp75", controller: Any = "rule",
+             *, control_dt_s: float = 1.0, dt_s: float = DEFAULT_DT_S, soc_initial: float = 0.6,
+             overrides: Mapping[str, Any] | None = None, mu_road: float = 1.0, ambient_temp_c: float = 25.0,
+             progress: Callable[[int, int], None] | None = None) -> Result:
+    """Drive ``vehicle`` over ``cycle`` with a supervisory ``controller``.
+
+    ``controller`` is a registered name (``"rule"``) or an object with ``act(inputs)`` returning
+    a :class:`~hev_env.control.SupervisoryCommand` (and optionally ``reset(vehicle, cycle,
+    control_dt_s)``). ``control_dt_s`` is how long each supervisory command is held; it must be
+    a whole multiple of the plant step ``dt_s``. ``progress(done, total)`` is called per step.
+    """
+    vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
+    cycle = load_cycle(cycle)
+    ctrl = make_controller(controller)
+    steps = int(round(control_dt_s / dt_s))
+    if steps < 1 or abs(steps * dt_s - control_dt_s) > 1e-9 * max(1.0, control_dt_s):
+        raise ConfigError(f"control_dt_s = {control_dt_s!r} must be a positive whole multiple of the plant step {dt_s}")
+    n_rows = int(np.ceil(cycle.duration_s / control_dt_s - 1e-9))
+    plant = Plant(vehicle, dt_s=dt_s)
+    plant.reset(soc=soc_initial)
+    cp, tables, line = build_control_params(vehicle, plant)
+    cs = np.zeros(CL.CONTROL_STATE_SIZE)
+    rows = np.zeros((n_rows, CL.ROW_SIZE))
+    requests = np.zeros(n_rows)
+    if hasattr(ctrl, "reset"):
+        ctrl.reset(vehicle, cycle, control_dt_s)
+    ambient_k = ambient_temp_c + KELVIN
+
+    start = _time.perf_counter()
+    row = None
+    for k in range(n_rows):
+        t = k * control_dt_s
+        x = plant.state
+        limits = power_limits(plant.params.battery, tables, x[PL.S_SOC], x[PL.S_BATT_TEMP])
+        command = ctrl.act(_supervisory_input(x, row, cycle, t, control_dt_s, plant, limits))
+        power = float(command.engine_power_w)
+        if not np.isfinite(power):
+            raise ValueError(f"controller returned engine_power_w = {command.engine_power_w!r} at t = {t:g} s; "
+                             "it must be a finite number of watts")
+        requests[k] = power
+        ok = drive(plant.params, cp, tables, x, plant.books, cs, cycle.time_s, cycle.speed_mps, cycle.grade, steps,
+                   dt_s, power, bool(command.gen_brake), mu_road, ambient_k, rows[k])
+        if not ok:
+            raise FloatingPointError(f"numerical fault in the plant at t = {x[PL.S_TIME]:.3f} s")
+        row = rows[k]
+        if progress is not None:
+            progress(k + 1, n_rows)
+    wall = _time.perf_counter() - start
+
+    frame = pd.DataFrame(rows, columns=list(CL.ROW_NAMES))
+    trace = pd.DataFrame({name: frame[src] * scale for name, (src, scale) in TRACE_COLUMNS.items() if src})
+    trace["battery_temp_c"] = frame["battery_temp_k"] - KELVIN
+    trace["engine_power_request_kw"] = requests * 1e-3
+    trace["mode"] = [PL.MODE_NAMES[int(m)] for m in frame["mode"]]
+    trace["gen_brake_engaged"] = trace["gen_brake_engaged"].astype(bool)
+    trace["overrides"] = trace["overrides"].astype(int)
+    metrics = _metrics(plant, cs, trace, cycle, line, wall, soc_initial)
+    return Result(trace=trace, metrics=metrics, vehicle=vehicle, cycle=cycle)
+
+
+def soc_correction_efficiency(line, lhv_j_per_kg: float) -> float:
+    """Fuel-to-battery efficiency for the SOC correction: the engine's best efficiency on its
+    operating line times the charging path (SAE J1711-style charge-sustaining correction)."""
+    return float(line.efficiency(lhv_j_per_kg).max() * CHARGING_PATH_EFFICIENCY)
+
+
+def _metrics(plant: Plant, cs: np.ndarray, trace: pd.DataFrame, cycle: Cycle, line, wall: float,
+             soc_initial: float) -> dict:
+    v = plant.vehicle
+    books = plant.energy_balance()
+    lhv = v.engine.fuel_lhv_mj_per_kg * 1e6
+    distance_km = plant.state[PL.S_DISTANCE] / 1000.0
+    fuel_kg = books["fuel_chemical"] / lhv
+    eta = soc_correction_efficiency(line, lhv)
+    fuel_equiv_kg = books["battery_chemical"] / (eta * lhv)  # battery energy used, as fuel to put it back
+
+    def per_100km(kg):
+        litres = kg / v.engine.fuel_density_kg_per_l
+        return 100.0 * litres / distance_km if distance_km > 0 else float("nan")
+
+    def mpg(l_100km):
+        return 100.0 * GALLON_L / KM_PER_MILE / l_100km if l_100km > 0 else float("inf")
+
+    l100 = per_100km(fuel_kg)
+    l100_corr = per_100km(max(fuel_kg + fuel_equiv_kg, 0.0))
+    steps = max(cs[CL.K_STEPS], 1.0)
+    power = trace["battery_power_kw"].to_numpy()
+    metrics = {
+        "distance_km": distance_km,
+        "duration_s": float(plant.state[PL.S_TIME]),
+        "fuel_kg": fuel_kg,
+        "fuel_l_per_100km": l100,
+        "mpg": mpg(l100),
+        "soc_initial": soc_initial,
+        "soc_final": float(plant.state[PL.S_SOC]),
+        "soc_corrected_l_per_100km": l100_corr,
+        "soc_corrected_mpg": mpg(l100_corr),
+        "soc_correction_efficiency": eta,
+        "battery_energy_used_kj": books["battery_chemical"] / 1e3,
+        "engine_on_fraction": cs[CL.K_ENGINE_ON_STEPS] / steps,
+        "engine_starts": int(cs[CL.K_ENGINE_STARTS]),
+        "battery_power_mean_abs_kw": float(np.mean(np.abs(power))),
+        "battery_power_rms_kw": float(np.sqrt(np.mean(power * power))),
+        "mode_fractions": {name: cs[CL.K_MODE_STEPS + i] / steps for i, name in enumerate(PL.MODE_NAMES)},
+        "speed_error_rms_mps": float(np.sqrt(cs[CL.K_ERR_SQ_SUM] / steps)),
+        "speed_error_max_mps": float(cs[CL.K_ERR_MAX]),
+        "energy_residual_fraction": books["residual_fraction"],
+        "override_fractions": {name: cs[CL.K_OVERRIDE_STEPS + i] / steps for i, name in enumerate(CL.OVERRIDE_NAMES)},
+        "wall_time_s": wall,
+    }
+    reached = np.flatnonzero(trace["speed_mps"].to_numpy() >= MPH_60)
+    if reached.size:
+        i = reached[0]
+        t, s = trace["time_s"].to_numpy(), trace["speed_mps"].to_numpy()
+        t_cross = t[i] if i == 0 else float(np.interp(MPH_60, [s[i - 1], s[i]], [t[i - 1], t[i]]))
+        launch = _launch_time(cycle)
+        metrics["time_0_60_s"] = t_cross - launch
+    return metrics
+
+
+def _launch_time(cycle: Cycle) -> float:
+    """When the target first leaves zero (the start of a 0-60 mph run)."""
+    moving = np.flatnonzero(cycle.speed_mps > 0)
+    return float(cycle.time_s[moving[0] - 1]) if moving.size and moving[0] > 0 else 0.0
