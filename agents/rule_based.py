@@ -2,7 +2,8 @@
 
 Engine on/off from the power demand, the speed and the SOC, with hysteresis and minimum on and
 off times; when on, the engine is asked for the demand plus a SOC-regulating term
-``soc_gain_w * (soc_target - soc)``; the generator brake (parallel mode) at steady cruise where
+``soc_gain_w * (target - soc)``, where the target is ``soc_target`` less the share of the
+battery that braking from the current speed will refill (so a stop does not overcharge it); the generator brake (parallel mode) at steady cruise where
 the fixed ratio keeps the engine in its efficient range. Parameters: ``rule_based.yaml`` beside
 this file, or any mapping / YAML file with the same keys.
 """
@@ -36,6 +37,7 @@ class ParallelConfig:
 class RuleConfig:
     soc_target: float = number(0.0, 1.0)
     soc_gain_w: float = non_negative()
+    regen_reserve_efficiency: float = number(0.0, 1.0)
     soc_low: float = number(0.0, 1.0)
     engine_on_power_w: float = non_negative()
     engine_off_power_w: float = non_negative()
@@ -44,6 +46,7 @@ class RuleConfig:
     min_on_time_s: float = non_negative()
     min_off_time_s: float = non_negative()
     engine_min_power_w: float = non_negative()
+    engine_idle_power_w: float = non_negative()
     parallel: ParallelConfig = spec(Section(ParallelConfig), default=ParallelConfig())
 
     def check_consistency(self):
@@ -53,7 +56,10 @@ class RuleConfig:
         return None
 
 
-def load_rule_config(source: str | Path | Mapping | None = None, overrides: Mapping[str, Any] | None = None) -> RuleConfig:
+def load_rule_config(source: str | Path | Mapping | None = None, overrides: Mapping[str, Any] | None = None,
+                     vehicle: str | None = None) -> RuleConfig:
+    """The rule's parameters: the shipped ``rule_based.yaml`` (or a file or mapping), with the
+    entries under ``vehicles: {name: ...}`` for ``vehicle`` applied, then ``overrides``."""
     if source is None:
         text = resources.files("agents").joinpath("rule_based.yaml").read_text()
         raw, name = yaml.safe_load(text), "rule_based.yaml"
@@ -62,8 +68,9 @@ def load_rule_config(source: str | Path | Mapping | None = None, overrides: Mapp
     else:
         raw, name = yaml.safe_load(Path(source).read_text()), str(source)
     raw = dict(raw)
-    for key, value in (overrides or {}).items():
-        raw[key] = value
+    per_vehicle = raw.pop("vehicles", None) or {}
+    raw.update(per_vehicle.get(vehicle, {}) if vehicle else {})
+    raw.update(overrides or {})
     return load(RuleConfig, raw, name)
 
 
@@ -71,11 +78,14 @@ class RuleBasedVSC(SupervisoryController):
     name = "rule"
 
     def __init__(self, config: RuleConfig | str | Path | Mapping | None = None):
+        self._source = config
         self.config = config if isinstance(config, RuleConfig) else load_rule_config(config)
         self._engine_on = False
         self._since_switch_s = 1e9
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
+        if not isinstance(self._source, RuleConfig):  # the vehicle's own entries, if the file has them
+            self.config = load_rule_config(self._source, vehicle=vehicle.name)
         self.dt = control_dt_s
         self._engine_on = False
         self._since_switch_s = 1e9
@@ -84,6 +94,9 @@ class RuleBasedVSC(SupervisoryController):
         self._road = body
         self._max_power = optimal_operating_line(vehicle.engine).max_power_w
         self._has_gen_brake = vehicle.generator_brake.capacity_nm > 0
+        bat = vehicle.battery
+        nominal_v = float(np.interp(self.config.soc_target, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
+        self._battery_j = bat.capacity_ah * 3600.0 * nominal_v
 
     def _road_power(self, v: float, a: float, grade: float) -> float:
         b = self._road
@@ -115,8 +128,13 @@ class RuleBasedVSC(SupervisoryController):
         if not self._engine_on:
             return SupervisoryCommand(0.0, False)
 
-        power = demand + c.soc_gain_w * (c.soc_target - s.soc)
-        power = float(min(max(power, c.engine_min_power_w), self._max_power))
+        # keep room for the kinetic energy that braking will bring back: a lower SOC target at speed
+        target = c.soc_target - c.regen_reserve_efficiency * 0.5 * self._mass * s.speed_mps**2 / self._battery_j
+        power = demand + c.soc_gain_w * (target - s.soc)
+        # below the SOC target a running engine works at least at its efficient minimum; above it
+        # the engine may idle along (the request only has to stay above the engine-off threshold)
+        floor = c.engine_min_power_w if s.soc < target else c.engine_idle_power_w
+        power = float(min(max(power, floor), self._max_power))
         p = c.parallel
         parallel = (p.enabled and self._has_gen_brake and s.speed_mps >= p.min_speed_mps
                     and abs(accel) <= p.max_accel_mps2 and p.min_power_w <= power <= p.max_power_w)

@@ -14,13 +14,14 @@ list its placeholders; this script keeps only the measured region and states eve
   over the marginal efficiency fitted on 40-150 N m, so map and friction curve agree at T = 0.
 * Friction: FMEP = 0.55 + 0.10 (N/1000) + 0.025 (N/1000)^2 bar (EST, a typical modern
   four-cylinder), T_f = FMEP V_d / (4 pi).
-* Machine losses: loss = T omega (1/eta - 1) on the motoring map; the 0 rpm row (placeholder
-  0.2) takes the 500 rpm losses (at stall the loss is copper loss, independent of speed); the
-  0 N m column is extrapolated linearly from 10 and 20 N m. Losses are taken equal when
-  generating.
+* Machine losses: loss = T omega (1/eta - 1) on the motoring map; the 0 N m column (no-load
+  iron and windage loss) is extrapolated linearly from 10 and 20 N m; the 0 rpm row (placeholder
+  0.2) takes the 500 rpm losses less their no-load part (at stall only copper loss remains), so a
+  machine at rest without torque loses nothing. Losses are taken equal when generating.
 * Escape Hybrid (no public maps): the same maps scaled, as ADVISOR scales components: engine
   torque by displacement 2261/1797, speed axis extended to 6000 rpm holding the 5200 rpm BSFC
-  row; MG2 and MG1 torque and loss by their peak torque over the source's 200 N m.
+  row, fuel scaled so that the peak brake efficiency is 0.36 (EST, see ESCAPE_PEAK_EFFICIENCY);
+  MG2 and MG1 torque and loss by their peak torque over the source's 200 N m.
 """
 
 import json
@@ -31,6 +32,10 @@ import numpy as np
 
 DATA = json.loads((Path(__file__).parent / "data" / "prius_2010_public_maps.json").read_text())
 MEASURED_FROM_NM = 40.0
+# EST: a 2005 port-injected Atkinson four without cooled EGR. The 2004 Prius 1NZ-FXE peaks near
+# 0.37 (vehicles.md B1, 2nd); the 2ZR map above (2010, cooled EGR) near 0.39. 0.36 also brings
+# the Escape's HWFET fuel economy onto the EPA figure (README, calibration).
+ESCAPE_PEAK_EFFICIENCY = 0.36
 
 
 def friction_torque_nm(speed_rpm, displacement_l):
@@ -39,7 +44,7 @@ def friction_torque_nm(speed_rpm, displacement_l):
     return fmep_pa * displacement_l * 1e-3 / (4.0 * np.pi)
 
 
-def engine_maps(displacement_l, torque_scale, extend_to_rpm=None):
+def engine_maps(displacement_l, torque_scale, extend_to_rpm=None, peak_efficiency=None):
     e = DATA["engine"]
     speed = np.array(e["speed_rpm"][1:], float)  # drop the 0 rpm row (not physical)
     torque_src = np.array(e["torque_nm"], float)
@@ -64,6 +69,9 @@ def engine_maps(displacement_l, torque_scale, extend_to_rpm=None):
         fuel[i, : fill.size] = f0 + (fuel_meas[i, 0] - f0) * fill / t_meas[0]
         fuel[i, fill.size:] = fuel_meas[i]
     eff_peak = (torque[None, :] * omega[:, None] / (fuel * lhv_j_per_g + 1e-12)).max()
+    if peak_efficiency is not None:  # a less efficient engine of the same shape: more fuel everywhere
+        fuel = fuel * eff_peak / peak_efficiency
+        eff_peak = peak_efficiency
     return speed, torque, fuel, t_f, eff_peak
 
 
@@ -74,8 +82,9 @@ def machine_losses(torque_scale):
     eta = np.array(m["efficiency"], float)
     omega = speed * np.pi / 30.0
     loss = torque[None, :] * omega[:, None] * (1.0 / eta - 1.0)
-    loss[0] = loss[1]
-    loss[:, 0] = np.maximum(2.0 * loss[:, 1] - loss[:, 2], 0.0)
+    loss[:, 0] = np.maximum(2.0 * loss[:, 1] - loss[:, 2], 0.0)  # no-load (iron, windage) loss
+    loss[0] = np.maximum(loss[1] - loss[1, 0], 0.0)  # at stall only the torque's copper loss
+    loss[0, 0] = 0.0
     return speed, torque * torque_scale, loss * torque_scale
 
 
@@ -91,7 +100,8 @@ def main(name):
         speed, torque, fuel, t_f, eff = engine_maps(1.797, 1.0)
         mg = {"mg1": 0.7, "mg2": 1.0}
     elif name == "escape_hybrid_2005":
-        speed, torque, fuel, t_f, eff = engine_maps(2.261, 2261.0 / 1797.0, extend_to_rpm=6000)
+        speed, torque, fuel, t_f, eff = engine_maps(2.261, 2261.0 / 1797.0, extend_to_rpm=6000,
+                                                    peak_efficiency=ESCAPE_PEAK_EFFICIENCY)
         mg = {"mg1": 75.0 / 200.0, "mg2": 250.0 / 200.0}
     else:
         raise SystemExit(f"unknown vehicle {name!r}")
