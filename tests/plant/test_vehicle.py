@@ -11,7 +11,8 @@ from hev_env.plant.road_load import GRAVITY_M_S2
 
 @pytest.mark.parametrize("name", ["escape_hybrid_2005", "prius_2010"])
 def test_coast_down_matches_the_analytic_road_load_solution(name):
-    """M_eq dV/dt = -(F0 + c V^2) gives V(t) = sqrt(F0/c) tan(atan(V0 sqrt(c/F0)) - t sqrt(F0 c)/M_eq).
+    """M_eq dV/dt = -(F0 + c V^2) gives V(t) = sqrt(F0/c) tan(atan(V0 sqrt(c/F0)) - t sqrt(F0 c)/M_eq),
+    with F0 = mu_roll M g + b0 and c = rho C_d A / 2 + b2.
 
     M_eq is the test mass plus every inertia that turns with the wheels: front and rear wheels,
     and MG2 with the ring side (the engine rests on the one-way clutch, MG1 turns freely)."""
@@ -20,8 +21,9 @@ def test_coast_down_matches_the_analytic_road_load_solution(name):
     plant.reset(speed_mps=v0)
     body, p = plant.vehicle.vehicle, plant.params
     r = p.driveline.wheel_radius_m
-    f0 = GRAVITY_M_S2 * body.rolling_coeff * body.test_mass_kg
-    c = 0.5 * body.air_density_kg_m3 * body.drag_coefficient * body.frontal_area_m2
+    assert body.b1_n_per_m_s == 0.0  # the closed form below has no linear term
+    f0 = GRAVITY_M_S2 * body.rolling_coeff * body.test_mass_kg + body.b0_n
+    c = 0.5 * body.air_density_kg_m3 * body.drag_coefficient * body.frontal_area_m2 + body.b2_n_per_m2_s2
     j_mot = p.planetary.j_mot_eff
     m_eq = p.translating_mass_kg + 2 * p.driveline.front_wheel_inertia_kg_m2 / r**2 + j_mot / (p.planetary.drive_ratio * r) ** 2
     trace = plant.run({}, duration_s=60.0, sample_dt_s=0.5)
