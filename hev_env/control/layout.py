@@ -17,7 +17,8 @@ K_ERR_SQ_SUM = 14  # sum of squared speed error, (m/s)^2 per plant step
 K_ERR_MAX = 15
 K_OVERRIDE_STEPS = 16  # 8 slots, steps with each override flag
 K_ENGINE_TARGET = 24  # the rate-limited engine speed target, rad/s
-CONTROL_STATE_SIZE = K_ENGINE_TARGET + 1
+K_FORCED_ON = 25  # the SOC-floor protection holds the engine on (until the SOC recovers)
+CONTROL_STATE_SIZE = K_FORCED_ON + 1
 
 # --- override flags (bits): where protection changed the supervisory request -----------------------
 OVERRIDE_NAMES = (

@@ -27,7 +27,7 @@ from ..plant.layout import (
 )
 from ..plant.maps import Curve, interp1
 from .layout import (
-    K_ENGINE_TARGET, K_ENGINE_TORQUE, K_GB_ENGAGED, K_GB_LOCKED, K_SPEED_INTEGRAL,
+    K_ENGINE_TARGET, K_ENGINE_TORQUE, K_FORCED_ON, K_GB_ENGAGED, K_GB_LOCKED, K_SPEED_INTEGRAL,
     OVERRIDE_CHARGE_LIMITED, OVERRIDE_DISCHARGE_LIMITED, OVERRIDE_ENGINE_FORCED_ON,
     OVERRIDE_ENGINE_OFF_REFUSED, OVERRIDE_ENGINE_POWER_LIMITED, OVERRIDE_ENGINE_SPEED_LIMITED,
     OVERRIDE_GEN_BRAKE_REFUSED,
@@ -35,6 +35,7 @@ from .layout import (
 
 MG1_SPEED_MARGIN = 0.95  # keep MG1 inside 95 % of its speed limit
 MG1_REACTION_SHARE = 0.85  # engine torque at most this share of what MG1 can react
+SOC_FLOOR_HYSTERESIS = 0.03  # the forced engine stays on until the SOC is this far above its floor
 POWER_SEARCH_POINTS = 16  # engine speeds tried when the operating line cannot give the power
 ENGINE_AT_REST_RAD_S = 5.0  # below this a stopping engine is left to settle on the clutch
 
@@ -102,10 +103,19 @@ def low_level_step(lp, p, tables, x, cs, power_request, gen_brake_request, wheel
 
     # engine on / off, with the SOC floor and MG1's speed range as protections
     want_on = power_request > lp.engine_on_power_w
-    if not want_on and x[S_SOC] < lp.soc_engine_forced_on:
+    soc = x[S_SOC]
+    if soc < lp.soc_engine_forced_on:
+        cs[K_FORCED_ON] = 1.0
+    elif soc > lp.soc_engine_forced_on + SOC_FLOOR_HYSTERESIS:
+        cs[K_FORCED_ON] = 0.0
+    if cs[K_FORCED_ON] > 0.0:
+        # the engine carries the drive and recharges the battery until the SOC is back above its floor
+        drive_power = max(wheel_demand * speed / p.driveline.wheel_radius_m, 0.0)
+        forced = drive_power + lp.forced_charge_power_w
+        if not want_on or power_request < forced:
+            flags |= OVERRIDE_ENGINE_FORCED_ON
         want_on = True
-        power_request = max(power_request, lp.forced_charge_power_w)
-        flags |= OVERRIDE_ENGINE_FORCED_ON
+        power_request = max(power_request, forced)
     if not want_on and pp.b * abs(w_mot) > mg1_limit:  # engine at rest would overspeed MG1
         want_on = True
         power_request = max(power_request, 0.0)

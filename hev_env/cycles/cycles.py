@@ -85,16 +85,16 @@ def _from_frame(name: str, frame: pd.DataFrame, description: str, source: str) -
     for col, arr in (("time_s", t), ("speed_mps", v), ("grade", g)):
         bad = np.flatnonzero(~np.isfinite(arr))
         if bad.size:
-            raise ConfigError(f"{source}: row {bad[0] + 2}: {col} = {arr[bad[0]]!r} is not a finite number")
+            raise ConfigError(f"{source}: row {bad[0] + 2}: {col} = {float(arr[bad[0]])!r} is not a finite number")
     if t[0] != 0.0:
-        raise ConfigError(f"{source}: row 2: time_s = {t[0]!r}; a cycle must start at time_s = 0")
+        raise ConfigError(f"{source}: row 2: time_s = {float(t[0])!r}; a cycle must start at time_s = 0")
     dt = np.diff(t)
     if np.any(dt <= 0):
         i = int(np.flatnonzero(dt <= 0)[0]) + 1
-        raise ConfigError(f"{source}: row {i + 2}: time_s = {t[i]!r} does not increase (previous {t[i - 1]!r})")
+        raise ConfigError(f"{source}: row {i + 2}: time_s = {float(t[i])!r} does not increase (previous {float(t[i - 1])!r})")
     if np.any(v < 0):
         i = int(np.flatnonzero(v < 0)[0])
-        raise ConfigError(f"{source}: row {i + 2}: speed_mps = {v[i]!r} is negative; allowed: >= 0")
+        raise ConfigError(f"{source}: row {i + 2}: speed_mps = {float(v[i])!r} is negative; allowed: >= 0")
     accel = np.diff(v) / dt
     if np.any(np.abs(accel) > MAX_ACCEL_MPS2):
         i = int(np.flatnonzero(np.abs(accel) > MAX_ACCEL_MPS2)[0]) + 1
@@ -102,7 +102,7 @@ def _from_frame(name: str, frame: pd.DataFrame, description: str, source: str) -
                           f"allowed: |a| <= {MAX_ACCEL_MPS2:g} m/s^2 (is speed in m/s and time in s?)")
     if np.any(np.abs(g) > MAX_GRADE):
         i = int(np.flatnonzero(np.abs(g) > MAX_GRADE)[0])
-        raise ConfigError(f"{source}: row {i + 2}: grade = {g[i]!r}; allowed: |grade| <= {MAX_GRADE} (rise over run)")
+        raise ConfigError(f"{source}: row {i + 2}: grade = {float(g[i])!r}; allowed: |grade| <= {MAX_GRADE} (rise over run)")
     return Cycle(name, t, v, g, description)
 
 

@@ -177,14 +177,14 @@ def check_inputs(commands: np.ndarray, env: np.ndarray) -> None:
     bad = ~np.isfinite(commands)
     if bad.any():
         row, col = map(int, np.argwhere(bad)[0])
-        raise ValueError(f"command {L.COMMAND_NAMES[col]} = {commands[row, col]!r} at row {row} is not a finite number")
+        raise ValueError(f"command {L.COMMAND_NAMES[col]} = {float(commands[row, col])!r} at row {row} is not a finite number")
     for col, name in enumerate(L.ENV_NAMES):
         lo, hi = ENV_LIMITS[name]
         values = env[:, col]
         outside = ~((values >= lo) & (values <= hi))  # NaN fails both comparisons
         if outside.any():
             row = int(np.flatnonzero(outside)[0])
-            raise ValueError(f"environment input {name} = {values[row]!r} at row {row} is not allowed: expected {lo:g} to {hi:g}")
+            raise ValueError(f"environment input {name} = {float(values[row])!r} at row {row} is not allowed: expected {lo:g} to {hi:g}")
 
 
 class Plant:

@@ -1,0 +1,189 @@
+"""The ``hev`` command line: ``hev simulate``, ``hev cycles``.
+
+Errors in what the user gave (an unknown vehicle, cycle, controller or key, a malformed file,
+an out-of-range value) print one line to stderr and exit with status 2, without a traceback.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+from pathlib import Path
+from typing import Any, Sequence
+
+import yaml
+
+EXIT_USAGE = 2
+
+
+class UsageError(Exception):
+    """A problem with what the user asked for: reported in one line, exit status 2."""
+
+
+def _parse_set(items: Sequence[str]) -> dict[str, Any]:
+    """``KEY=VALUE`` pairs; the value is read as YAML (numbers, lists, true/false)."""
+    overrides = {}
+    for item in items:
+        key, sep, value = item.partition("=")
+        if not sep or not key:
+            raise UsageError(f"--set {item!r}: expected KEY=VALUE, e.g. --set vehicle.test_mass_kg=1900")
+        try:
+            overrides[key.strip()] = yaml.safe_load(value)
+        except yaml.YAMLError:
+            raise UsageError(f"--set {item!r}: the value {value!r} is not a number, list or word") from None
+    return overrides
+
+
+def _write_atomic(path: Path, write) -> None:
+    """Write through a temporary file in the same folder and rename: a reader never sees half a file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def _jsonable(value):
+    if isinstance(value, dict):
+        return {k: _jsonable(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if hasattr(value, "item"):
+        return _jsonable(value.item())
+    return value
+
+
+def _summary(result, vehicle: str, cycle: str, controller: str) -> str:
+    m = result.metrics
+    lines = [
+        f"{vehicle} on {cycle} with {controller}: {m['distance_km']:.2f} km in {m['duration_s']:.0f} s",
+        f"  fuel economy   {m['soc_corrected_mpg']:.1f} mpg SOC-corrected ({m['soc_corrected_l_per_100km']:.2f} L/100 km); "
+        f"raw {m['mpg']:.1f} mpg ({m['fuel_l_per_100km']:.2f} L/100 km), {m['fuel_kg'] * 1000:.0f} g fuel",
+        f"  SOC            {m['soc_initial']:.3f} -> {m['soc_final']:.3f}",
+        f"  engine         on {m['engine_on_fraction']:.0%} of the time, {m['engine_starts']} starts",
+        "  modes          " + ", ".join(f"{k} {v:.0%}" for k, v in m["mode_fractions"].items()),
+        f"  speed error    RMS {m['speed_error_rms_mps']:.3f} m/s, max {m['speed_error_max_mps']:.2f} m/s",
+        f"  battery        mean |P| {m['battery_power_mean_abs_kw']:.1f} kW, RMS {m['battery_power_rms_kw']:.1f} kW",
+        f"  energy books   residual {m['energy_residual_fraction']:.1e} of throughput",
+    ]
+    if "time_0_60_s" in m:
+        lines.append(f"  0-60 mph       {m['time_0_60_s']:.1f} s")
+    overrides = {k: v for k, v in m["override_fractions"].items() if v > 0}
+    if overrides:
+        lines.append("  protections    " + ", ".join(f"{k} {v:.1%}" for k, v in overrides.items()))
+    lines.append(f"  wall time      {m['wall_time_s']:.2f} s")
+    return "\n".join(lines)
+
+
+def cmd_simulate(args) -> int:
+    import hev_env
+    from hev_env.simulate import simulate
+
+    if args.vehicle and args.vehicle_file:
+        raise UsageError("give either --vehicle or --vehicle-file, not both")
+    vehicle_ref = args.vehicle_file or args.vehicle or "escape_hybrid_2005"
+    vehicle = hev_env.load_vehicle(vehicle_ref, _parse_set(args.set))
+    progress = None
+    bar = None
+    if not args.quiet and sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=0, unit="s", desc="simulating", file=sys.stderr, leave=False)
+
+        def progress(done, total):
+            bar.total = total
+            bar.update(done - bar.n)
+
+    try:
+        result = simulate(vehicle, args.cycle, args.controller, control_dt_s=args.control_dt, soc_initial=args.soc,
+                          progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    name = vehicle.name
+    if args.out:
+        out = Path(args.out)
+        _write_atomic(out / "trace.csv", lambda p: result.trace.to_csv(p, index=False))
+        metrics = {"vehicle": name, "cycle": result.cycle.name, "controller": args.controller, **result.metrics}
+        _write_atomic(out / "metrics.json", lambda p: p.write_text(json.dumps(_jsonable(metrics), indent=2)))
+        from agents.plots import plot_run
+
+        _write_atomic(out / "run.png", lambda p: plot_run(result.trace, f"{name}, {result.cycle.name}, {args.controller}", p))
+    if args.json:
+        print(json.dumps(_jsonable({**result.metrics, "vehicle": name, "cycle": result.cycle.name,
+                                    "controller": args.controller})))
+    elif not args.quiet:
+        print(_summary(result, name, result.cycle.name, args.controller))
+        if args.out:
+            print(f"  wrote          {Path(args.out) / 'trace.csv'}, metrics.json, run.png")
+    return 0
+
+
+def cmd_cycles(args) -> int:
+    from hev_env.cycles import cycle_names, load_cycle
+
+    rows = [load_cycle(name).summary() for name in cycle_names()]
+    if args.json:
+        print(json.dumps({"cycles": rows}))
+        return 0
+    print(f"{'name':<12} {'duration (s)':>12} {'distance (km)':>14} {'max speed (m/s)':>16}  description")
+    for r in rows:
+        print(f"{r['name']:<12} {r['duration_s']:>12.0f} {r['distance_km']:>14.3f} {r['max_speed_mps']:>16.2f}  {r['description']}")
+    return 0
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # argparse's own errors: one line and status 2, like ours
+        self.print_usage(sys.stderr)
+        raise UsageError(message)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="hev", description="Power-split hybrid vehicle simulation (hev_env).")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    sim = sub.add_parser("simulate", help="drive a vehicle over a cycle with a supervisory controller")
+    which = sim.add_mutually_exclusive_group()
+    which.add_argument("--vehicle", help="a shipped vehicle (default escape_hybrid_2005)")
+    which.add_argument("--vehicle-file", help="a vehicle YAML file")
+    sim.add_argument("--cycle", default="ftp75", help="a built-in cycle (hev cycles) or a CSV/Parquet file (default ftp75)")
+    sim.add_argument("--controller", default="rule", help="supervisory controller (default rule)")
+    sim.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                     help="override a vehicle parameter by dotted key, e.g. vehicle.test_mass_kg=1900 (repeatable)")
+    sim.add_argument("--soc", type=float, default=0.6, help="initial SOC, a fraction (default 0.6)")
+    sim.add_argument("--control-dt", type=float, default=1.0, help="supervisory control step in s (default 1)")
+    sim.add_argument("--out", help="folder for trace.csv, metrics.json and run.png")
+    sim.add_argument("--json", action="store_true", help="print one JSON object with the metrics")
+    sim.add_argument("--quiet", action="store_true", help="print nothing (with --out: just write the files)")
+    sim.set_defaults(func=cmd_simulate)
+
+    cyc = sub.add_parser("cycles", help="list the built-in drive cycles")
+    cyc.add_argument("--json", action="store_true")
+    cyc.set_defaults(func=cmd_cycles)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    from hev_env.errors import ConfigError
+
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except (UsageError, ConfigError, ValueError, OSError) as exc:
+        print(f"hev: error: {exc}", file=sys.stderr)
+        return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("hev: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,58 @@
+"""Figures in the style of Syed et al. (2006), Fig. 12: speeds above, torques below, with the
+operating modes shaded."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+MODE_COLOURS = {"ev": "#cfe8cf", "positive_split": "#cfe0f5", "negative_split": "#f6e0c8",
+                "parallel": "#e6d3f0", "regen": "#f5d0d0"}
+
+
+def _shade_modes(ax, time, modes):
+    """Shade each run of one operating mode across the axes."""
+    modes = np.asarray(modes)
+    if modes.size == 0:
+        return
+    edges = np.flatnonzero(modes[1:] != modes[:-1]) + 1
+    starts = np.concatenate([[0], edges])
+    ends = np.concatenate([edges, [modes.size]])
+    half = 0.5 * (time[1] - time[0]) if time.size > 1 else 0.5
+    for s, e in zip(starts, ends):
+        ax.axvspan(time[s] - half, time[e - 1] + half, color=MODE_COLOURS.get(modes[s], "#eeeeee"), lw=0, zorder=0)
+
+
+def plot_run(trace: pd.DataFrame, title: str, path: str | Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.patches import Patch
+
+    t = trace["time_s"].to_numpy()
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(11, 7), sharex=True, constrained_layout=True)
+    for ax in (top, bottom):
+        _shade_modes(ax, t, trace["mode"])
+    top.plot(t, trace["engine_speed_rpm"], label="engine speed", color="C3")
+    top.plot(t, trace["generator_speed_rpm"], label="MG1 speed", color="C0")
+    top.set_ylabel("speed (rpm)")
+    vehicle = top.twinx()
+    vehicle.plot(t, trace["speed_mps"] * 2.23694, label="vehicle speed", color="k", lw=1.5)
+    vehicle.plot(t, trace["target_speed_mps"] * 2.23694, label="target", color="k", lw=0.8, ls="--")
+    vehicle.set_ylabel("vehicle speed (mph)")
+    lines = top.get_lines() + vehicle.get_lines()
+    top.legend(lines, [l.get_label() for l in lines], loc="upper left", fontsize=8, ncol=4)
+    bottom.plot(t, trace["engine_torque_nm"], label="engine torque", color="C3")
+    bottom.plot(t, trace["generator_torque_nm"], label="MG1 torque", color="C0")
+    bottom.plot(t, trace["motor_torque_nm"], label="MG2 torque", color="C2")
+    bottom.set_ylabel("torque (N m)")
+    bottom.set_xlabel("time (s)")
+    handles, labels = bottom.get_legend_handles_labels()
+    handles += [Patch(color=c, label=m.replace("_", " ")) for m, c in MODE_COLOURS.items()]
+    bottom.legend(handles=handles, loc="upper left", fontsize=8, ncol=4)
+    top.set_title(title)
+    fig.savefig(path, dpi=110, format="png")
+    plt.close(fig)

@@ -1,0 +1,73 @@
+"""Drive cycles: the built-in schedules and the checks on user files."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from hev_env import ConfigError
+from hev_env.cycles import cycle_names, load_cycle
+
+
+@pytest.mark.parametrize("name, duration, distance", [("udds", 1369, 11.99), ("hwfet", 765, 16.51), ("ftp75", 1874, 17.77)])
+def test_epa_schedules(name, duration, distance):
+    """The figures of the provenance note: UDDS 11.99 km / 1369 s, HWFET 16.51 km / 765 s,
+    FTP-75 without the soak 17.77 km / 1874 s."""
+    c = load_cycle(name)
+    assert c.duration_s == duration
+    assert c.distance_km == pytest.approx(distance, abs=0.01)
+
+
+def test_ftp75_repeats_the_first_505_s_of_udds():
+    udds, ftp = load_cycle("udds"), load_cycle("ftp75")
+    np.testing.assert_array_equal(ftp.speed_mps[1370:], udds.speed_mps[1:506])
+
+
+@pytest.mark.parametrize("name", ["stop_and_go", "wot_0_60_0"])
+def test_synthetic_cycles_are_whole_seconds_and_sane(name):
+    c = load_cycle(name)
+    assert float(c.duration_s).is_integer()
+    assert np.all(np.abs(np.diff(c.speed_mps) / np.diff(c.time_s)) <= 10.0)
+    assert c.speed_mps[0] == 0.0 and c.speed_mps[-1] == 0.0
+
+
+def test_stop_and_go_is_two_to_four_minutes_of_launches():
+    c = load_cycle("stop_and_go")
+    assert 120 <= c.duration_s <= 240
+    stops = np.sum((c.speed_mps[1:] == 0) & (c.speed_mps[:-1] > 0))
+    assert stops == 6 and 10.0 <= c.max_speed_mps <= 20.0
+
+
+def test_wot_reaches_sixty_mph():
+    assert load_cycle("wot_0_60_0").max_speed_mps == pytest.approx(26.8224)
+
+
+def _write(tmp_path, frame, name="c.csv"):
+    path = tmp_path / name
+    frame.to_csv(path, index=False)
+    return path
+
+
+def test_user_csv_round_trip(tmp_path):
+    frame = pd.DataFrame({"time_s": [0, 1, 2, 3], "speed_mps": [0, 1, 2, 0], "grade": [0, 0.01, 0.02, 0]})
+    c = load_cycle(_write(tmp_path, frame))
+    assert c.name == "c" and c.duration_s == 3 and c.grade[2] == 0.02
+
+
+@pytest.mark.parametrize("frame, message", [
+    ({"time_s": [0, 1, 1, 2], "speed_mps": [0, 1, 2, 0]}, "row 4: time_s = 1.0 does not increase"),
+    ({"time_s": [0, 1, 2], "speed_mps": [0, -1, 0]}, "row 3: speed_mps = -1.0 is negative"),
+    ({"time_s": [0, 1, 2], "speed_mps": [0, float("nan"), 0]}, "row 3: speed_mps = nan is not a finite number"),
+    ({"time_s": [0, 1, 2], "speed_mps": [0, 30, 0]}, "acceleration 30.00 m/s"),
+    ({"time_s": [0, 1, 2], "speed": [0, 1, 0]}, "missing column"),
+    ({"time_s": [1, 2, 3], "speed_mps": [0, 1, 0]}, "must start at time_s = 0"),
+    ({"time_s": [0, 1, 2], "speed_mps": [0, 1, 0], "grade": [0, 0.5, 0]}, "grade = 0.5"),
+])
+def test_bad_user_cycles_are_named(tmp_path, frame, message):
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(")):
+        load_cycle(_write(tmp_path, pd.DataFrame(frame)))
+
+
+def test_unknown_cycle_suggests_a_name():
+    with pytest.raises(ConfigError, match="did you mean 'hwfet'"):
+        load_cycle("hwfett")
+    assert "ftp75" in cycle_names()
