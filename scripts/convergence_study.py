@@ -1,6 +1,7 @@
 """Plant-step convergence study: a demanding open-loop manoeuvre at successively halved steps.
 
     python scripts/convergence_study.py [--vehicle escape_hybrid_2005]
+    python scripts/convergence_study.py --cycle ftp75      # the same on a drive cycle, closed loop
 
 Manoeuvre (commands as functions of time, identical at every step size): full-torque MG2
 launch from rest (0-4 s); MG1 spins the engine up (4-5 s); split driving with MG1 reacting the
@@ -63,10 +64,42 @@ def run(vehicle: str, dt: float):
     }
 
 
+def cycle_study(vehicle: str, cycle: str) -> None:
+    """The rule-based VSC drives the cycle at each step; fuel, battery energy and distance."""
+    from hev_env.simulate import simulate
+
+    steps = [0.002, 0.001, 0.0005]
+    results = {}
+    for dt in steps:
+        r = simulate(vehicle, cycle, "rule", dt_s=dt)
+        results[dt] = {"fuel_g": r.metrics["fuel_kg"] * 1e3, "battery_kj": r.metrics["battery_energy_used_kj"],
+                       "distance_km": r.metrics["distance_km"], "mpg": r.metrics["soc_corrected_mpg"],
+                       "us_per_step": r.metrics["wall_time_s"] / (r.metrics["duration_s"] / dt) * 1e6}
+    print(f"vehicle {vehicle}, cycle {cycle}, rule-based VSC")
+    print("| step (ms) | fuel (g) | battery (kJ) | distance (km) | SOC-corr. mpg | change vs half step: fuel, battery, distance | us/step |")
+    print("|---|---|---|---|---|---|---|")
+    for dt, finer in zip(steps, steps[1:] + [None]):
+        r = results[dt]
+        change = "-"
+        if finer is not None:
+            f = results[finer]
+            # battery energy is a small net of large flows: its change is relative to the fuel energy
+            fuel_kj = f["fuel_g"] * 42.6
+            rel = [abs(r["fuel_g"] - f["fuel_g"]) / f["fuel_g"], abs(r["battery_kj"] - f["battery_kj"]) / fuel_kj,
+                   abs(r["distance_km"] - f["distance_km"]) / f["distance_km"]]
+            change = ", ".join(f"{x:.3%}" for x in rel)
+        print(f"| {dt * 1e3:g} | {r['fuel_g']:.2f} | {r['battery_kj']:.1f} | {r['distance_km']:.4f} | {r['mpg']:.2f} "
+              f"| {change} | {r['us_per_step']:.2f} |")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
+    parser.add_argument("--cycle", help="study a drive cycle driven by the rule-based VSC instead")
     args = parser.parse_args()
+    if args.cycle:
+        cycle_study(args.vehicle, args.cycle)
+        return
     steps = [0.004, 0.002, 0.001, 0.0005, 0.00025]
     Plant(args.vehicle).run({}, duration_s=0.01)  # compile once, outside the timings
     results = {dt: run(args.vehicle, dt) for dt in steps}
