@@ -85,7 +85,7 @@ def _summary(result, vehicle: str, cycle: str, controller: str) -> str:
 
 def cmd_simulate(args) -> int:
     import hev_env
-    from hev_env.simulate import simulate
+    from hev_env import simulate
 
     if args.vehicle and args.vehicle_file:
         raise UsageError("give either --vehicle or --vehicle-file, not both")

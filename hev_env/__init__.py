@@ -1,9 +1,12 @@
 """hev_env: a forward-facing dynamic plant of a power-split hybrid vehicle (Syed et al., IEEE TVT
 2006) for energy-management research and reinforcement learning."""
 
+from .cycles import Cycle, cycle_names, load_cycle
 from .errors import ConfigError
 from .params import Vehicle, load_vehicle, vehicle_names
 from .plant import Plant
+from .simulation import Result, simulate
 
 __version__ = "0.1.0"
-__all__ = ["ConfigError", "Vehicle", "load_vehicle", "vehicle_names", "Plant", "__version__"]
+__all__ = ["ConfigError", "Vehicle", "load_vehicle", "vehicle_names", "Cycle", "cycle_names", "load_cycle", "Plant",
+           "simulate", "Result", "__version__"]

@@ -7,7 +7,7 @@ implied by the EPA labels (shared reference §E), charge balance, speed tracking
 the energy-book residual and the wall time.
 """
 
-from hev_env.simulate import simulate
+from hev_env import simulate
 
 EPA = {("escape_hybrid_2005", "ftp75"): 40.0, ("escape_hybrid_2005", "hwfet"): 39.7,
        ("prius_2010", "ftp75"): 72.0, ("prius_2010", "hwfet"): 69.0}

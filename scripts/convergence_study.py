@@ -66,7 +66,7 @@ def run(vehicle: str, dt: float):
 
 def cycle_study(vehicle: str, cycle: str) -> None:
     """The rule-based VSC drives the cycle at each step; fuel, battery energy and distance."""
-    from hev_env.simulate import simulate
+    from hev_env import simulate
 
     steps = [0.002, 0.001, 0.0005]
     results = {}

@@ -71,3 +71,11 @@ def test_unknown_cycle_suggests_a_name():
     with pytest.raises(ConfigError, match="did you mean 'hwfet'"):
         load_cycle("hwfett")
     assert "ftp75" in cycle_names()
+
+
+def test_user_parquet(tmp_path):
+    pytest.importorskip("pyarrow")
+    frame = pd.DataFrame({"time_s": [0.0, 1.0, 2.0], "speed_mps": [0.0, 2.0, 0.0]})
+    path = tmp_path / "route.parquet"
+    frame.to_parquet(path)
+    assert load_cycle(path).distance_km == pytest.approx(0.002)

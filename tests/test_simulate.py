@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from hev_env.control import SupervisoryCommand, SupervisoryController
-from hev_env.simulate import simulate
+from hev_env import simulate
 
 EPA_UNADJUSTED_MPG = {("escape_hybrid_2005", "ftp75"): 40.0, ("escape_hybrid_2005", "hwfet"): 39.7,
                       ("prius_2010", "ftp75"): 72.0, ("prius_2010", "hwfet"): 69.0}
