@@ -114,7 +114,7 @@ def cmd_simulate(args) -> int:
         _write_atomic(out / "trace.csv", lambda p: result.trace.to_csv(p, index=False))
         metrics = {"vehicle": name, "cycle": result.cycle.name, "controller": args.controller, **result.metrics}
         _write_atomic(out / "metrics.json", lambda p: p.write_text(json.dumps(_jsonable(metrics), indent=2)))
-        from agents.plots import plot_run
+        from hev_env.plotting import plot_run
 
         _write_atomic(out / "run.png", lambda p: plot_run(result.trace, f"{name}, {result.cycle.name}, {args.controller}", p))
     if args.json:

@@ -8,5 +8,18 @@ from .plant import Plant
 from .simulation import Result, simulate
 
 __version__ = "0.1.0"
+
+
+def _register() -> None:
+    """Register the environment once (importing the package twice must not warn)."""
+    import gymnasium
+
+    from .envs import ENV_ID
+
+    if ENV_ID not in gymnasium.registry:
+        gymnasium.register(id=ENV_ID, entry_point="hev_env.envs.power_split:PowerSplitHEVEnv")
+
+
+_register()
 __all__ = ["ConfigError", "Vehicle", "load_vehicle", "vehicle_names", "Cycle", "cycle_names", "load_cycle", "Plant",
            "simulate", "Result", "__version__"]

@@ -21,6 +21,7 @@ from .errors import ConfigError
 from .params import Vehicle, load_vehicle
 from .plant import layout as PL
 from .plant.battery import KELVIN, power_limits
+from .plant.engine import ENGINE_ON
 from .plant.plant import DEFAULT_DT_S, Plant
 
 RPM = np.pi / 30.0
@@ -68,25 +69,101 @@ class Result:
     cycle: Cycle
 
 
-def _supervisory_input(x: np.ndarray, row: np.ndarray | None, cycle: Cycle, t: float, dt_ctrl: float,
-                       plant: Plant, limits) -> SupervisoryInput:
-    pp = plant.params.planetary
-    return SupervisoryInput(
-        time_s=t,
-        speed_mps=float(x[PL.S_SPEED]),
-        target_speed_mps=float(cycle.target_speed(t)),
-        target_speed_next_mps=float(cycle.target_speed(t + dt_ctrl)),
-        accel_mps2=float(x[PL.S_ACCEL]),
-        demand_power_w=float(row[CL.R_DEMAND_POWER]) if row is not None else 0.0,
-        grade=float(np.interp(t, cycle.time_s, cycle.grade)),
-        soc=float(x[PL.S_SOC]),
-        battery_temp_c=float(x[PL.S_BATT_TEMP] - KELVIN),
-        discharge_limit_w=limits[0],
-        charge_limit_w=limits[1],
-        engine_on=bool(row is not None and row[PL.O_ENG_MODE] == 2),
-        engine_speed_rad_s=float(x[PL.S_OMEGA_ENG]),
-        gen_brake_locked=bool(row is not None and row[PL.O_GB_LOCKED] > 0.5),
-    )
+class DriveSession:
+    """One vehicle driving one cycle, one control step at a time: the engine of :func:`simulate`
+    and of the Gymnasium environment.
+
+    Each :meth:`step` holds a supervisory command for ``control_dt_s`` while the compiled loop runs
+    the driver, the low-level control and the plant at the plant step, and fills one trace row.
+    """
+
+    def __init__(self, vehicle: Vehicle, cycle: Cycle, *, control_dt_s: float = 1.0, dt_s: float = DEFAULT_DT_S,
+                 soc_initial: float = 0.6, mu_road: float = 1.0, ambient_temp_c: float = 25.0):
+        steps = int(round(control_dt_s / dt_s))
+        if not np.isfinite(control_dt_s) or steps < 1 or abs(steps * dt_s - control_dt_s) > 1e-9 * max(1.0, control_dt_s):
+            raise ConfigError(f"control_dt_s = {control_dt_s!r} must be a positive whole multiple of the plant step {dt_s}")
+        if not (0.05 <= mu_road <= 1.5):
+            raise ConfigError(f"mu_road = {mu_road!r} is not allowed: expected 0.05 to 1.5")
+        if not (-50.0 <= ambient_temp_c <= 60.0):
+            raise ConfigError(f"ambient_temp_c = {ambient_temp_c!r} is not allowed: expected -50 to 60")
+        self.vehicle, self.cycle = vehicle, cycle
+        self.control_dt_s, self.dt_s, self.steps_per_row = control_dt_s, dt_s, steps
+        self.n_rows = int(np.ceil(cycle.duration_s / control_dt_s - 1e-9))
+        self.soc_initial, self.mu_road = soc_initial, mu_road
+        self.ambient_k = ambient_temp_c + KELVIN
+        self.plant = Plant(vehicle, dt_s=dt_s)
+        self.plant.reset(soc=soc_initial, battery_temp_c=ambient_temp_c)
+        self.control_params, self.tables, self.operating_line = build_control_params(vehicle, self.plant)
+        self.control_state = np.zeros(CL.CONTROL_STATE_SIZE)
+        self.rows = np.zeros((self.n_rows, CL.ROW_SIZE))
+        self.requests = np.zeros(self.n_rows)
+        self.k = 0
+
+    @property
+    def done(self) -> bool:
+        return self.k >= self.n_rows
+
+    @property
+    def time_s(self) -> float:
+        return self.k * self.control_dt_s
+
+    @property
+    def last_row(self) -> np.ndarray | None:
+        return self.rows[self.k - 1] if self.k > 0 else None
+
+    def inputs(self) -> SupervisoryInput:
+        """What the supervisory controller sees before the next step."""
+        x, row, t = self.plant.state, self.last_row, self.time_s
+        dis, chg = power_limits(self.plant.params.battery, self.tables, x[PL.S_SOC], x[PL.S_BATT_TEMP])
+        return SupervisoryInput(
+            time_s=t,
+            speed_mps=float(x[PL.S_SPEED]),
+            target_speed_mps=float(self.cycle.target_speed(t)),
+            target_speed_next_mps=float(self.cycle.target_speed(t + self.control_dt_s)),
+            accel_mps2=float(x[PL.S_ACCEL]),
+            demand_power_w=float(row[CL.R_DEMAND_POWER]) if row is not None else 0.0,
+            grade=float(np.interp(t, self.cycle.time_s, self.cycle.grade)),
+            soc=float(x[PL.S_SOC]),
+            battery_temp_c=float(x[PL.S_BATT_TEMP] - KELVIN),
+            discharge_limit_w=float(dis),
+            charge_limit_w=float(chg),
+            engine_on=bool(row is not None and row[PL.O_ENG_MODE] == ENGINE_ON),
+            engine_speed_rad_s=float(x[PL.S_OMEGA_ENG]),
+            gen_brake_locked=bool(row is not None and row[PL.O_GB_LOCKED] > 0.5),
+        )
+
+    def step(self, engine_power_w: float, gen_brake: bool) -> np.ndarray:
+        """Hold the command for one control step; return that step's row (see ``control.layout``)."""
+        if self.done:
+            raise RuntimeError("the cycle is over: reset before stepping again")
+        power = float(engine_power_w)
+        if not np.isfinite(power):
+            raise ValueError(f"engine_power_w = {engine_power_w!r} at t = {self.time_s:g} s: it must be a finite number of watts")
+        c, x, row = self.cycle, self.plant.state, self.rows[self.k]
+        self.requests[self.k] = power
+        ok = drive(self.plant.params, self.control_params, self.tables, x, self.plant.books, self.control_state,
+                   c.time_s, c.speed_mps, c.grade, self.steps_per_row, self.dt_s, power, bool(gen_brake), self.mu_road,
+                   self.ambient_k, row)
+        self.k += 1
+        if not ok:
+            raise FloatingPointError(f"numerical fault in the plant at t = {x[PL.S_TIME]:.3f} s")
+        return row
+
+    def trace(self) -> pd.DataFrame:
+        """The rows so far, in the trace's public columns and units."""
+        frame = pd.DataFrame(self.rows[: self.k], columns=list(CL.ROW_NAMES))
+        trace = pd.DataFrame({name: frame[src] * scale for name, (src, scale) in TRACE_COLUMNS.items() if src})
+        trace["battery_temp_c"] = frame["battery_temp_k"] - KELVIN
+        trace["engine_power_request_kw"] = self.requests[: self.k] * 1e-3
+        trace["mode"] = [PL.MODE_NAMES[int(m)] for m in frame["mode"]]
+        trace["gen_brake_engaged"] = trace["gen_brake_engaged"].astype(bool)
+        trace["overrides"] = trace["overrides"].astype(int)
+        return trace
+
+    def metrics(self, trace: pd.DataFrame | None = None, wall_time_s: float = float("nan")) -> dict:
+        trace = self.trace() if trace is None else trace
+        return _metrics(self.plant, self.control_state, trace, self.cycle, self.operating_line, wall_time_s,
+                        self.soc_initial)
 
 
 def simulate(vehicle: Vehicle | str = "escape_hybrid_2005", cycle: Cycle | str = "ftp75", controller: Any = "rule",
@@ -103,50 +180,22 @@ def simulate(vehicle: Vehicle | str = "escape_hybrid_2005", cycle: Cycle | str =
     vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
     cycle = load_cycle(cycle)
     ctrl = make_controller(controller)
-    steps = int(round(control_dt_s / dt_s))
-    if steps < 1 or abs(steps * dt_s - control_dt_s) > 1e-9 * max(1.0, control_dt_s):
-        raise ConfigError(f"control_dt_s = {control_dt_s!r} must be a positive whole multiple of the plant step {dt_s}")
-    n_rows = int(np.ceil(cycle.duration_s / control_dt_s - 1e-9))
-    plant = Plant(vehicle, dt_s=dt_s)
-    plant.reset(soc=soc_initial)
-    cp, tables, line = build_control_params(vehicle, plant)
-    cs = np.zeros(CL.CONTROL_STATE_SIZE)
-    rows = np.zeros((n_rows, CL.ROW_SIZE))
-    requests = np.zeros(n_rows)
+    session = DriveSession(vehicle, cycle, control_dt_s=control_dt_s, dt_s=dt_s, soc_initial=soc_initial,
+                           mu_road=mu_road, ambient_temp_c=ambient_temp_c)
     if hasattr(ctrl, "reset"):
         ctrl.reset(vehicle, cycle, control_dt_s)
-    ambient_k = ambient_temp_c + KELVIN
-
     start = _time.perf_counter()
-    row = None
-    for k in range(n_rows):
-        t = k * control_dt_s
-        x = plant.state
-        limits = power_limits(plant.params.battery, tables, x[PL.S_SOC], x[PL.S_BATT_TEMP])
-        command = ctrl.act(_supervisory_input(x, row, cycle, t, control_dt_s, plant, limits))
-        power = float(command.engine_power_w)
-        if not np.isfinite(power):
-            raise ValueError(f"controller returned engine_power_w = {command.engine_power_w!r} at t = {t:g} s; "
-                             "it must be a finite number of watts")
-        requests[k] = power
-        ok = drive(plant.params, cp, tables, x, plant.books, cs, cycle.time_s, cycle.speed_mps, cycle.grade, steps,
-                   dt_s, power, bool(command.gen_brake), mu_road, ambient_k, rows[k])
-        if not ok:
-            raise FloatingPointError(f"numerical fault in the plant at t = {x[PL.S_TIME]:.3f} s")
-        row = rows[k]
+    while not session.done:
+        command = ctrl.act(session.inputs())
+        try:
+            session.step(command.engine_power_w, command.gen_brake)
+        except ValueError as exc:
+            raise ValueError(f"controller returned {exc}") from None
         if progress is not None:
-            progress(k + 1, n_rows)
+            progress(session.k, session.n_rows)
     wall = _time.perf_counter() - start
-
-    frame = pd.DataFrame(rows, columns=list(CL.ROW_NAMES))
-    trace = pd.DataFrame({name: frame[src] * scale for name, (src, scale) in TRACE_COLUMNS.items() if src})
-    trace["battery_temp_c"] = frame["battery_temp_k"] - KELVIN
-    trace["engine_power_request_kw"] = requests * 1e-3
-    trace["mode"] = [PL.MODE_NAMES[int(m)] for m in frame["mode"]]
-    trace["gen_brake_engaged"] = trace["gen_brake_engaged"].astype(bool)
-    trace["overrides"] = trace["overrides"].astype(int)
-    metrics = _metrics(plant, cs, trace, cycle, line, wall, soc_initial)
-    return Result(trace=trace, metrics=metrics, vehicle=vehicle, cycle=cycle)
+    trace = session.trace()
+    return Result(trace=trace, metrics=session.metrics(trace, wall), vehicle=vehicle, cycle=cycle)
 
 
 def soc_correction_efficiency(line, lhv_j_per_kg: float) -> float:

@@ -1,4 +1,4 @@
-"""Figures in the style of Syed et al. (2006), Fig. 12: speeds above, torques below, with the
+"""Figures of a run in the style of Syed et al. (2006), Fig. 12: speeds above, torques below, with the
 operating modes shaded."""
 
 from __future__ import annotations
@@ -25,15 +25,14 @@ def _shade_modes(ax, time, modes):
         ax.axvspan(time[s] - half, time[e - 1] + half, color=MODE_COLOURS.get(modes[s], "#eeeeee"), lw=0, zorder=0)
 
 
-def plot_run(trace: pd.DataFrame, title: str, path: str | Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def figure_of_run(trace: pd.DataFrame, title: str):
+    """A matplotlib Figure (not attached to any GUI) of a trace in the style of Fig. 12."""
+    from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 
     t = trace["time_s"].to_numpy()
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(11, 7), sharex=True, constrained_layout=True)
+    fig = Figure(figsize=(11, 7), constrained_layout=True)
+    top, bottom = fig.subplots(2, 1, sharex=True)
     for ax in (top, bottom):
         _shade_modes(ax, t, trace["mode"])
     top.plot(t, trace["engine_speed_rpm"], label="engine speed", color="C3")
@@ -54,5 +53,20 @@ def plot_run(trace: pd.DataFrame, title: str, path: str | Path) -> None:
     handles += [Patch(color=c, label=m.replace("_", " ")) for m, c in MODE_COLOURS.items()]
     bottom.legend(handles=handles, loc="upper left", fontsize=8, ncol=4)
     top.set_title(title)
-    fig.savefig(path, dpi=110, format="png")
-    plt.close(fig)
+    return fig
+
+
+def plot_run(trace: pd.DataFrame, title: str, path: str | Path) -> None:
+    """Write the Fig. 12-style figure of a trace to a PNG file."""
+    figure_of_run(trace, title).savefig(path, dpi=110, format="png")
+
+
+def rgb_array_of_run(trace: pd.DataFrame, title: str, dpi: int = 80) -> np.ndarray:
+    """The figure as an (H, W, 3) uint8 array, for Gymnasium's ``rgb_array`` render mode."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    fig = figure_of_run(trace, title)
+    fig.set_dpi(dpi)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()

@@ -1,0 +1,329 @@
+"""The Gymnasium environment: the agent is the supervisory vehicle system controller."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from ..control import layout as CL
+from ..cycles import Cycle, load_cycle
+from ..errors import ConfigError
+from ..params import Vehicle, load_vehicle
+from ..plant import layout as PL
+from ..plant.battery import KELVIN, power_limits
+from ..plant.plant import DEFAULT_DT_S
+from ..simulation import DriveSession, soc_correction_efficiency
+from . import observation as OBS
+from .reward import TERMS, RewardWeights, reward_terms
+
+TRAINING_CYCLES = ("udds", "hwfet", "stop_and_go")
+RANDOMIZE_KEYS = {
+    "soc_initial": "(low, high) initial SOC",
+    "mass_fraction": "(low, high) relative change of the test mass, e.g. (-0.05, 0.1)",
+    "grade": "(low, high) constant grade added to the cycle's, rise over run",
+    "ambient_temp_c": "(low, high) ambient and initial battery temperature",
+    "speed_scale": "(low, high) factor on the target speed trace",
+}
+RPM = np.pi / 30.0
+
+
+class PowerSplitHEVEnv(gym.Env):
+    """Energy management of a power-split hybrid (Prius / Escape Hybrid type) over a drive cycle.
+
+    ## Description
+
+    The forward-facing plant of Syed et al. (IEEE TVT 2006) - engine, two electric machines,
+    planetary gear set, battery, brakes, compliant driveline, tyres, road load - steps at its
+    fixed plant rate (1 ms by default). A driver model follows the cycle's target speed with the
+    pedals; deterministic low-level control places the engine on its least-fuel operating line,
+    holds its speed with MG1, gives the driver's wheel torque with MG2, blends regenerative and
+    friction braking and protects the battery. The agent plays the supervisory controller: every
+    ``control_dt_s`` (1 s by default) it chooses the engine power request and the
+    generator-brake command, held while the plant, driver and low-level control run their
+    substeps.
+
+    ## Action Space
+
+    ``Box(-1, 1, (2,), float32)``:
+
+    | index | action | mapping |
+    |---|---|---|
+    | 0 | engine power request | ``max(a0, 0) * P_max`` W, ``P_max`` the engine's peak power (99 kW on the Escape); ``a0 <= 0`` (and requests below the low-level threshold, 500 W) is engine off: EV |
+    | 1 | generator brake | ``a1 > 0`` asks for parallel mode (engaged only near synchronous MG1 speed, with the engine on) |
+
+    Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
+    from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
+    listed in ``info["overrides"]``. A NaN or infinite action raises ``ValueError``.
+
+    ## Observation Space
+
+    ``Box(-1, 1, (17,), float32)``: each physical value mapped linearly from its range to
+    [-1, 1] and clipped (``hev_env.envs.observation``; ``info`` carries the physical values):
+
+    | index | observation | unit | physical range mapped to [-1, 1] |
+    |---|---|---|---|
+    | 0 | speed | m/s | -5 .. 45 |
+    | 1 | target_speed | m/s | 0 .. 45 |
+    | 2-5 | target speed in 1, 2, 5, 10 s | m/s | 0 .. 45 |
+    | 6 | acceleration | m/s^2 | -5 .. 5 |
+    | 7 | demand_power (the driver's, at the wheels) | kW | -150 .. 150 |
+    | 8 | soc | fraction | 0 .. 1 |
+    | 9 | battery_temp | degC | -30 .. 70 |
+    | 10 | engine_on | 0/1 | 0 .. 1 |
+    | 11 | engine_speed | rpm | 0 .. 7000 |
+    | 12 | gen_brake_locked | 0/1 | 0 .. 1 |
+    | 13 | grade | rise/run | -0.3 .. 0.3 |
+    | 14 | progress through the cycle | fraction | 0 .. 1 |
+    | 15 | discharge_limit | kW | 0 .. 100 |
+    | 16 | charge_limit | kW | 0 .. 100 |
+
+    ## Rewards
+
+    A sum of named terms, each a weight (``reward_weights``) times a physical quantity of the step,
+    copied into ``info["reward_terms"]`` (``hev_env.envs.reward``):
+
+    | term | value | default weight |
+    |---|---|---|
+    | fuel | - w * fuel burnt in the step [g] | 1 |
+    | soc | - w * (soc - soc_target)^2 | 500 (soc_target 0.6) |
+    | overrides | - w * protections that overrode the action | 0.1 |
+    | speed_error | - w * (target - speed)^2 [(m/s)^2] | 0 |
+    | engine_starts | - w * engine starts in the step | 0.5 |
+    | terminal_soc | at the end: - w * fuel [g] equivalent to the battery energy used over the episode | 1 |
+
+    ## Starting State
+
+    At rest, engine off, SOC ``soc_initial`` (0.6), battery at the ambient temperature, at the
+    start of the cycle. ``randomize`` draws (from ``self.np_random`` only) the initial SOC, the test
+    mass, a constant grade offset, the ambient temperature and a speed-trace scale.
+
+    ## Episode End
+
+    Truncated at the end of the cycle: an episode has ``ceil(duration / control_dt_s)`` steps
+    (1874 on FTP-75). Terminated early on a physical failure: the SOC outside the battery's hard
+    limits (0.2 .. 0.9 on the shipped vehicles) or a numerical fault of the plant
+    (``info["failure"]`` says which).
+
+    ## Arguments
+
+    ``gymnasium.make("hev_env/PowerSplitHEV-v0", vehicle="escape_hybrid_2005", cycle="ftp75",
+    control_dt_s=1.0, dt_s=0.001, soc_initial=0.6, reward_weights=None, randomize=None,
+    training_cycles=("udds", "hwfet", "stop_and_go"), mu_road=1.0, ambient_temp_c=25.0,
+    overrides=None, render_mode=None)``
+
+    * ``vehicle``: a shipped name, a YAML path or a ``Vehicle``; ``overrides`` dotted-key values.
+    * ``cycle``: a cycle name, a CSV/Parquet path, a ``Cycle``, or ``"random"`` to draw one of
+      ``training_cycles`` each episode. ``reset(options={"cycle": ..., "soc_initial": ...})``
+      overrides both for one episode.
+    * ``randomize``: a mapping of the keys ``soc_initial``, ``mass_fraction``, ``grade``,
+      ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
+    * ``render_mode``: ``"rgb_array"`` returns a frame of the Fig. 12-style plot of the episode so
+      far; ``"human"`` shows it in a window.
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 4}
+
+    def __init__(self, vehicle: Vehicle | str = "escape_hybrid_2005", cycle: Cycle | str = "ftp75", *,
+                 control_dt_s: float = 1.0, dt_s: float = DEFAULT_DT_S, soc_initial: float = 0.6,
+                 reward_weights: Mapping[str, float] | None = None, randomize: Mapping[str, Any] | None = None,
+                 training_cycles=TRAINING_CYCLES, mu_road: float = 1.0, ambient_temp_c: float = 25.0,
+                 overrides: Mapping[str, Any] | None = None, render_mode: str | None = None):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode = {render_mode!r} is not allowed: expected one of {self.metadata['render_modes']} or None")
+        self.render_mode = render_mode
+        self.vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
+        self.random_cycle = isinstance(cycle, str) and cycle == "random"
+        self.training_cycles = [load_cycle(c) for c in training_cycles] if self.random_cycle else []
+        self.cycle = None if self.random_cycle else load_cycle(cycle)
+        self.control_dt_s, self.dt_s = float(control_dt_s), float(dt_s)
+        self.soc_initial = float(soc_initial)
+        self.mu_road, self.ambient_temp_c = float(mu_road), float(ambient_temp_c)
+        self.weights = RewardWeights.from_mapping(reward_weights)
+        self.randomize = self._check_randomize(randomize)
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.observation_space = spaces.Box(-1.0, 1.0, shape=(OBS.SIZE,), dtype=np.float32)
+        self.session: DriveSession | None = None
+        self._figure = None
+
+    @staticmethod
+    def _check_randomize(randomize):
+        if not randomize:
+            return {}
+        checked = {}
+        for key, value in randomize.items():
+            if key not in RANDOMIZE_KEYS:
+                raise ConfigError(f"randomize: {key!r} is not a known key; allowed: " +
+                                  "; ".join(f"{k} {v}" for k, v in RANDOMIZE_KEYS.items()))
+            try:
+                lo, hi = (float(v) for v in value)
+            except (TypeError, ValueError):
+                raise ConfigError(f"randomize: {key} = {value!r} is not allowed: expected a (low, high) pair of numbers") from None
+            if not (np.isfinite(lo) and np.isfinite(hi) and lo <= hi):
+                raise ConfigError(f"randomize: {key} = {value!r} is not allowed: expected finite low <= high")
+            checked[key] = (lo, hi)
+        return checked
+
+    # --- episode set-up ---------------------------------------------------------------------------
+    def _draw(self, key, default):
+        if key not in self.randomize:
+            return default
+        lo, hi = self.randomize[key]
+        return float(self.np_random.uniform(lo, hi))
+
+    def _episode_cycle(self, options) -> Cycle:
+        if "cycle" in options:
+            return load_cycle(options["cycle"])
+        if self.random_cycle:
+            return self.training_cycles[int(self.np_random.integers(len(self.training_cycles)))]
+        return self.cycle
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = set(options) - {"cycle", "soc_initial"}
+        if unknown:
+            raise ValueError(f"reset options {sorted(unknown)} are not known; allowed: cycle, soc_initial")
+        cycle = self._episode_cycle(options)
+        scale = self._draw("speed_scale", 1.0)
+        grade = self._draw("grade", 0.0)
+        if scale != 1.0 or grade != 0.0:
+            cycle = dataclasses.replace(cycle, speed_mps=cycle.speed_mps * scale, grade=cycle.grade + grade)
+        vehicle = self.vehicle
+        mass = self._draw("mass_fraction", 0.0)
+        if mass != 0.0:
+            body = dataclasses.replace(vehicle.vehicle, test_mass_kg=vehicle.vehicle.test_mass_kg * (1.0 + mass))
+            vehicle = dataclasses.replace(vehicle, vehicle=body)
+        soc = float(options.get("soc_initial", self._draw("soc_initial", self.soc_initial)))
+        ambient = self._draw("ambient_temp_c", self.ambient_temp_c)
+        self.session = DriveSession(vehicle, cycle, control_dt_s=self.control_dt_s, dt_s=self.dt_s, soc_initial=soc,
+                                    mu_road=self.mu_road, ambient_temp_c=ambient)
+        s = self.session
+        self._max_power_w = s.operating_line.max_power_w
+        self._fuel_equivalent_g_per_j = 1e3 / (soc_correction_efficiency(s.operating_line, vehicle.engine.fuel_lhv_mj_per_kg * 1e6)
+                                               * vehicle.engine.fuel_lhv_mj_per_kg * 1e6)
+        self._starts = 0.0
+        self._episode_vehicle = vehicle
+        return self._observation(), self._info(None, {t: 0.0 for t in TERMS})
+
+    # --- stepping -------------------------------------------------------------------------------
+    def step(self, action):
+        if self.session is None:
+            raise RuntimeError("call reset() before step()")
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        if a.shape != (2,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"action = {action!r} is not allowed: expected 2 finite numbers in [-1, 1]")
+        a = np.clip(a, -1.0, 1.0)
+        power = max(a[0], 0.0) * self._max_power_w
+        gen_brake = bool(a[1] > 0.0)
+
+        s = self.session
+        failure = None
+        try:
+            row = s.step(power, gen_brake)  # simulate
+        except FloatingPointError as exc:
+            row, failure = s.rows[s.k - 1], f"numerical fault: {exc}"
+        bat = self._episode_vehicle.battery
+        soc = float(row[PL.O_SOC])
+        if failure is None and not (bat.soc_min <= soc <= bat.soc_max):
+            failure = f"SOC {soc:.3f} left its hard limits [{bat.soc_min:g}, {bat.soc_max:g}]"
+        terminated = failure is not None
+        truncated = s.done and not terminated
+
+        starts = s.control_state[CL.K_ENGINE_STARTS] - self._starts  # reward
+        self._starts = s.control_state[CL.K_ENGINE_STARTS]
+        terminal = s.plant.books[PL.B_BATT_CHEM] * self._fuel_equivalent_g_per_j if (terminated or truncated) else None
+        terms = reward_terms(self.weights, row[CL.R_FUEL_STEP] * 1e3, soc, int(row[CL.R_OVERRIDES]),
+                             row[CL.R_TARGET] - row[PL.O_SPEED], int(starts), terminal)
+        info = self._info(row, terms, power, gen_brake)
+        if failure:
+            info["failure"] = failure
+        if self.render_mode == "human":
+            self.render()
+        return self._observation(), float(sum(terms.values())), terminated, truncated, info
+
+    def _observation(self) -> np.ndarray:
+        s = self.session
+        x, row, t, c = s.plant.state, s.last_row, s.time_s, s.cycle
+        dis, chg = power_limits(s.plant.params.battery, s.tables, x[PL.S_SOC], x[PL.S_BATT_TEMP])
+        physical = np.array([
+            x[PL.S_SPEED],
+            c.target_speed(t),
+            *(c.target_speed(t + p) for p in OBS.PREVIEW_S),
+            x[PL.S_ACCEL],
+            (row[CL.R_DEMAND_POWER] if row is not None else 0.0) * 1e-3,
+            x[PL.S_SOC],
+            x[PL.S_BATT_TEMP] - KELVIN,
+            1.0 if (row is not None and row[PL.O_ENG_MODE] == 2) else 0.0,
+            x[PL.S_OMEGA_ENG] / RPM,
+            row[PL.O_GB_LOCKED] if row is not None else 0.0,
+            np.interp(t, c.time_s, c.grade),
+            min(t / c.duration_s, 1.0),
+            dis * 1e-3,
+            chg * 1e-3,
+        ])
+        return OBS.scale(physical)
+
+    def _info(self, row, terms, power=0.0, gen_brake=False) -> dict:
+        s = self.session
+        x = s.plant.state
+        info = {
+            "time_s": s.time_s,
+            "cycle": s.cycle.name,
+            "speed_mps": float(x[PL.S_SPEED]),
+            "soc": float(x[PL.S_SOC]),
+            "reward_terms": terms,
+        }
+        if row is not None:
+            flags = int(row[CL.R_OVERRIDES])
+            info.update(
+                target_speed_mps=float(row[CL.R_TARGET]),
+                engine_power_request_w=power,
+                gen_brake_request=gen_brake,
+                engine_speed_rpm=float(row[PL.O_ENG_SPEED] / RPM),
+                engine_torque_nm=float(row[PL.O_ENG_TORQUE]),
+                battery_power_w=float(row[PL.O_BATT_POWER]),
+                battery_temp_c=float(row[PL.O_BATT_TEMP] - KELVIN),
+                fuel_g=float(row[CL.R_FUEL_STEP] * 1e3),
+                mode=PL.MODE_NAMES[int(row[PL.O_MODE])],
+                overrides=[name for bit, name in enumerate(CL.OVERRIDE_NAMES) if flags & (1 << bit)],
+            )
+        return info
+
+    # --- rendering ------------------------------------------------------------------------------
+    def render(self):
+        if self.render_mode is None or self.session is None:
+            return None
+        from ..plotting import figure_of_run, rgb_array_of_run
+
+        title = f"{self._episode_vehicle.name}, {self.session.cycle.name}, t = {self.session.time_s:.0f} s"
+        trace = self.session.trace()
+        if self.render_mode == "rgb_array":
+            return rgb_array_of_run(trace, title)
+        import matplotlib.pyplot as plt  # "human": a window, redrawn each step
+
+        if self._figure is None:
+            self._figure = plt.figure(figsize=(11, 7))
+        self._figure.clf()
+        fig = figure_of_run(trace, title)
+        self._figure.canvas.manager.set_window_title("hev_env")
+        plt.figure(self._figure.number)
+        plt.imshow(rgb_array_of_run(trace, title))
+        plt.axis("off")
+        plt.pause(0.001)
+        del fig
+        return None
+
+    def close(self):
+        if self._figure is not None:
+            import matplotlib.pyplot as plt
+
+            plt.close(self._figure)
+            self._figure = None
