@@ -297,6 +297,16 @@ class PowerSplitHEVEnv(gym.Env):
             )
         return info
 
+    # --- the bridge to supervisory controllers written for simulate() ----------------------------
+    def supervisory_input(self):
+        """What a :class:`~hev_env.control.SupervisoryController` would see now."""
+        return self.session.inputs()
+
+    def action_for(self, command) -> np.ndarray:
+        """The action that makes this environment serve a ``SupervisoryCommand``."""
+        a0 = min(max(command.engine_power_w / self._max_power_w, 0.0), 1.0) if command.engine_power_w > 0 else -1.0
+        return np.array([a0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)
+
     # --- rendering ------------------------------------------------------------------------------
     def render(self):
         if self.render_mode is None or self.session is None:

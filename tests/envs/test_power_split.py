@@ -202,3 +202,20 @@ def test_random_actions_and_parameters_never_produce_nan(seed, mass, grade, ambi
         assert env.observation_space.contains(obs)
         if term or trunc:
             break
+
+
+def test_the_rule_based_vsc_through_the_env_matches_simulate():
+    """The same controller through the environment and through simulate(): the same fuel."""
+    from agents.rule_based import RuleBasedVSC
+
+    env = PowerSplitHEVEnv(cycle=SHORT)
+    env.reset(seed=0)
+    rule = RuleBasedVSC()
+    rule.reset(env.vehicle, env.session.cycle, env.control_dt_s)
+    fuel, done = 0.0, False
+    while not done:
+        _, _, term, trunc, info = env.step(env.action_for(rule.act(env.supervisory_input())))
+        fuel += info["fuel_g"]
+        done = term or trunc
+    reference = hev_env.simulate("escape_hybrid_2005", SHORT, "rule").metrics["fuel_kg"] * 1e3
+    assert fuel == pytest.approx(reference, rel=1e-3)
