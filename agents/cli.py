@@ -1,4 +1,4 @@
-"""The ``hev`` command line: ``hev simulate``, ``hev cycles``.
+"""The ``hev`` command line: ``hev simulate``, ``hev validate``, ``hev cycles``.
 
 Errors in what the user gave (an unknown vehicle, cycle, controller or key, a malformed file,
 an out-of-range value) print one line to stderr and exit with status 2, without a traceback.
@@ -140,6 +140,57 @@ def cmd_cycles(args) -> int:
     return 0
 
 
+def cmd_validate(args) -> int:
+    import numpy as np
+
+    import hev_env
+    from hev_env import simulate
+    from hev_env.cycles import Cycle
+    from hev_env.validation import load_trace, plot_signal, validate
+
+    measured = load_trace(args.measured, args.mapping)
+    signals = [s.strip() for s in args.signals.split(",")] if args.signals else None
+    if args.simulated:
+        if args.vehicle or args.vehicle_file or args.cycle:
+            raise UsageError("give either --simulated FILE or --vehicle/--cycle to simulate, not both")
+        simulated = load_trace(args.simulated)
+        label = args.simulated
+    else:
+        vehicle = hev_env.load_vehicle(args.vehicle_file or args.vehicle or "escape_hybrid_2005", _parse_set(args.set))
+        if args.cycle:
+            cycle = hev_env.load_cycle(args.cycle)
+        else:  # drive the measured speed: the measurement is the driver's target
+            frame = measured.frame
+            if "speed_mps" not in frame:
+                raise UsageError(f"{args.measured}: no speed_mps to drive; give --cycle or --simulated")
+            t = frame["time_s"].to_numpy() - frame["time_s"].iloc[0]
+            v = frame["speed_mps"].to_numpy()
+            ok = np.isfinite(v)
+            cycle = Cycle("measured", t, np.clip(np.interp(t, t[ok], v[ok]), 0.0, None), np.zeros_like(t),
+                          f"the measured speed of {args.measured}")
+        result = simulate(vehicle, cycle, args.controller, control_dt_s=0.1)
+        sim = result.trace.copy()
+        if not args.cycle:
+            sim["time_s"] += measured.frame["time_s"].iloc[0]
+        simulated = load_trace(sim, source=f"simulation of {vehicle.name} on {cycle.name}")
+        label = simulated.source
+    report = validate(measured, simulated, signals, max_delay_s=args.max_delay)
+    if args.out:
+        out = Path(args.out)
+        rows = {"measured": args.measured, "simulated": label, "delay_s": report.delay_s, "rows": report.rows,
+                "notes": report.notes}
+        _write_atomic(out / "validation.json", lambda p: p.write_text(json.dumps(_jsonable(rows), indent=2)))
+        for row in report.rows:
+            t, m, sm = report.aligned[row["signal"]]
+            _write_atomic(out / f"{row['signal']}.png",
+                          lambda p, r=row, t=t, m=m, sm=sm: plot_signal(r["signal"], r["unit"], t, m, sm, r, p))
+    if args.json:
+        print(json.dumps(_jsonable({"delay_s": report.delay_s, "rows": report.rows, "notes": report.notes})))
+    else:
+        print(report.markdown())
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own errors: one line and status 2, like ours
         self.print_usage(sys.stderr)
@@ -164,6 +215,22 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--json", action="store_true", help="print one JSON object with the metrics")
     sim.add_argument("--quiet", action="store_true", help="print nothing (with --out: just write the files)")
     sim.set_defaults(func=cmd_simulate)
+
+    val = sub.add_parser("validate", help="compare a measured trace with a simulation (the paper's Table II)")
+    val.add_argument("--measured", required=True, help="measured trace, CSV or Parquet")
+    val.add_argument("--mapping", help="YAML mapping of the measured file's column names and units")
+    val.add_argument("--simulated", help="a simulated trace (trace.csv of hev simulate); else simulate:")
+    which = val.add_mutually_exclusive_group()
+    which.add_argument("--vehicle", help="vehicle to simulate (default escape_hybrid_2005)")
+    which.add_argument("--vehicle-file", help="a vehicle YAML file to simulate")
+    val.add_argument("--cycle", help="cycle to simulate (default: the measured speed)")
+    val.add_argument("--controller", default="rule")
+    val.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    val.add_argument("--signals", help="comma-separated signals (default: all both traces have)")
+    val.add_argument("--max-delay", type=float, default=10.0, help="largest delay searched, s (default 10)")
+    val.add_argument("--out", help="folder for validation.json and one figure per signal")
+    val.add_argument("--json", action="store_true", help="print one JSON object")
+    val.set_defaults(func=cmd_validate)
 
     cyc = sub.add_parser("cycles", help="list the built-in drive cycles")
     cyc.add_argument("--json", action="store_true")
