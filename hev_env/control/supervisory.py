@@ -50,7 +50,7 @@ class SupervisoryController:
 
 
 # Controllers by name, as "module:attribute" so that naming one imports only what it needs.
-CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC"}
+CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC", "ecms": "agents.ecms:ECMS"}
 
 
 def register_controller(name: str, entry_point: str) -> None:
