@@ -50,7 +50,7 @@ class SupervisoryController:
 
 
 # Controllers by name, as "module:attribute" so that naming one imports only what it needs.
-CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC", "ecms": "agents.ecms:ECMS"}
+CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC", "ecms": "agents.ecms:ECMS", "dp": "agents.dp:DynamicProgramming"}
 
 
 def register_controller(name: str, entry_point: str) -> None:
