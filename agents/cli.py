@@ -1,4 +1,4 @@
-"""The ``hev`` command line: ``hev simulate``, ``hev validate``, ``hev cycles``.
+"""The ``hev`` command line: ``hev simulate``, ``hev benchmark``, ``hev validate``, ``hev cycles``.
 
 Errors in what the user gave (an unknown vehicle, cycle, controller or key, a malformed file,
 an out-of-range value) print one line to stderr and exit with status 2, without a traceback.
@@ -191,6 +191,32 @@ def cmd_validate(args) -> int:
     return 0
 
 
+def cmd_benchmark(args) -> int:
+    from agents.benchmark import ROW_KEYS, bar_chart, markdown, run_benchmark, to_csv
+    from hev_env.control import make_controller
+
+    controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
+    cycles = [c.strip() for c in args.cycles.split(",") if c.strip()]
+    for name in controllers:
+        make_controller(name)  # an unknown name fails here, before any run
+    for name in cycles:
+        import hev_env
+
+        hev_env.load_cycle(name)
+    rows = run_benchmark(controllers, cycles, args.vehicle_file or args.vehicle or "escape_hybrid_2005", _parse_set(args.set))
+    rows = [{k: r[k] for k in ROW_KEYS} for r in rows]
+    if args.out:
+        out = Path(args.out)
+        _write_atomic(out / "benchmark.csv", lambda p: p.write_text(to_csv(rows)))
+        _write_atomic(out / "benchmark.json", lambda p: p.write_text(json.dumps(_jsonable({"rows": rows}), indent=2)))
+        _write_atomic(out / "benchmark.png", lambda p: bar_chart(rows, p))
+    if args.json:
+        print(json.dumps(_jsonable({"rows": rows})))
+    else:
+        print(markdown(rows))
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own errors: one line and status 2, like ours
         self.print_usage(sys.stderr)
@@ -231,6 +257,17 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--out", help="folder for validation.json and one figure per signal")
     val.add_argument("--json", action="store_true", help="print one JSON object")
     val.set_defaults(func=cmd_validate)
+
+    ben = sub.add_parser("benchmark", help="fuel economy of supervisory controllers against the DP optimum")
+    ben.add_argument("--controllers", default="rule,ecms,dp", help="comma-separated (default rule,ecms,dp)")
+    ben.add_argument("--cycles", default="ftp75,hwfet,stop_and_go", help="comma-separated names or files")
+    which = ben.add_mutually_exclusive_group()
+    which.add_argument("--vehicle", help="a shipped vehicle (default escape_hybrid_2005)")
+    which.add_argument("--vehicle-file", help="a vehicle YAML file")
+    ben.add_argument("--set", action="append", default=[], metavar="KEY=VALUE")
+    ben.add_argument("--out", help="folder for benchmark.csv, benchmark.json and benchmark.png")
+    ben.add_argument("--json", action="store_true", help='print one JSON object {"rows": [...]}')
+    ben.set_defaults(func=cmd_benchmark)
 
     cyc = sub.add_parser("cycles", help="list the built-in drive cycles")
     cyc.add_argument("--json", action="store_true")

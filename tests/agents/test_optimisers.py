@@ -1,0 +1,62 @@
+"""ECMS, dynamic programming and the benchmark, on short cycles (the full benchmark is a script)."""
+
+import json
+
+import numpy as np
+import pytest
+
+import hev_env
+from agents.cli import main
+from agents.dp import DPGrid, DynamicProgramming, solve
+from agents.ecms import ECMS
+from hev_env.control.quasi_static import QuasiStaticModel
+
+SHORT = "stop_and_go"
+COARSE = DPGrid(soc_step=0.005, power_levels=10)
+
+
+def test_quasi_static_model_balances_the_powers():
+    """EV cruise: battery power = wheel power / machine efficiency + accessories; split: the engine
+    covers the wheels and the battery takes the rest."""
+    m = QuasiStaticModel(hev_env.load_vehicle())
+    ev = m.evaluate(15.0, 0.0, 0.0, np.array([0.0, 20000.0]), np.array([False, False]))
+    wheel_w = float(m.axle_torque(15.0, 0.0)) * 15.0 / m.r
+    assert ev.feasible.all()
+    assert wheel_w < ev.battery_power_w[0] - m.vehicle.battery.accessory_power_w < 1.2 * wheel_w
+    assert ev.fuel_kg_s[0] == 0.0 and ev.fuel_kg_s[1] > 0.0
+    assert ev.battery_power_w[1] < 0.0  # 20 kW of engine against ~7 kW at the wheels: charging
+
+
+def test_ecms_is_charge_sustaining():
+    m = hev_env.simulate("escape_hybrid_2005", SHORT, ECMS()).metrics
+    assert abs(m["soc_final"] - m["soc_initial"]) <= 0.02
+    assert m["speed_error_rms_mps"] < 0.3
+
+
+def test_dp_plan_returns_to_its_initial_soc_and_is_fast():
+    sol = solve(hev_env.load_vehicle(), hev_env.load_cycle(SHORT), grid=COARSE)
+    assert sol.soc[-1] == pytest.approx(0.6, abs=0.005)
+    assert sol.solve_time_s < 5.0
+    assert sol.power_w.size == 153
+
+
+def test_dp_replay_beats_the_rule_on_a_short_cycle():
+    rule = hev_env.simulate("escape_hybrid_2005", SHORT, "rule").metrics
+    dp = hev_env.simulate("escape_hybrid_2005", SHORT, DynamicProgramming(grid=COARSE)).metrics
+    assert abs(dp["soc_final"] - dp["soc_initial"]) <= 0.02
+    assert dp["soc_corrected_l_per_100km"] < rule["soc_corrected_l_per_100km"]
+
+
+def test_benchmark_json(capsys):
+    assert main(["benchmark", "--controllers", "rule", "--cycles", SHORT, "--json"]) == 0
+    rows = json.loads(capsys.readouterr().out)["rows"]
+    assert len(rows) == 1
+    assert set(rows[0]) == {"controller", "cycle", "vehicle", "soc_corrected_l_per_100km", "soc_corrected_mpg",
+                            "fuel_l_per_100km", "mpg", "delta_soc", "engine_on_fraction", "engine_starts",
+                            "battery_power_mean_abs_kw", "pct_of_dp", "wall_time_s"}
+    assert 50 < rows[0]["pct_of_dp"] < 101
+
+
+def test_benchmark_unknown_controller_is_status_2(capsys):
+    assert main(["benchmark", "--controllers", "rule,ecsm", "--cycles", SHORT]) == 2
+    assert "did you mean 'ecms'" in capsys.readouterr().err
