@@ -1,4 +1,4 @@
-"""The ``hev`` command line: ``hev simulate``, ``hev benchmark``, ``hev validate``, ``hev cycles``.
+"""The ``hev`` command line: ``hev simulate``, ``hev train``, ``hev benchmark``, ``hev validate``, ``hev cycles``.
 
 Errors in what the user gave (an unknown vehicle, cycle, controller or key, a malformed file,
 an out-of-range value) print one line to stderr and exit with status 2, without a traceback.
@@ -217,6 +217,21 @@ def cmd_benchmark(args) -> int:
     return 0
 
 
+def cmd_train(args) -> int:
+    from agents.sb3 import train
+
+    out = args.out or f"runs/{args.algo}"
+    command = "hev " + " ".join(sys.argv[1:]) if sys.argv and sys.argv[0].endswith("hev") else " ".join(sys.argv)
+    try:
+        path = train(args.algo, out, args.config, args.timesteps, args.n_envs, args.seed, args.resume, command=command,
+                     progress=not args.quiet)
+    except KeyboardInterrupt:
+        return 130
+    if not args.quiet:
+        print(f"trained {args.algo}: {path / 'model.zip'} (normalisation: vecnormalize.pkl; evaluation: eval.csv)")
+    return 0
+
+
 class _Parser(argparse.ArgumentParser):
     def error(self, message):  # argparse's own errors: one line and status 2, like ours
         self.print_usage(sys.stderr)
@@ -268,6 +283,17 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument("--out", help="folder for benchmark.csv, benchmark.json and benchmark.png")
     ben.add_argument("--json", action="store_true", help='print one JSON object {"rows": [...]}')
     ben.set_defaults(func=cmd_benchmark)
+
+    tr = sub.add_parser("train", help="train a stable-baselines3 agent on the environment (needs the rl extra)")
+    tr.add_argument("--algo", choices=("ppo", "sac", "td3"), default="ppo")
+    tr.add_argument("--config", help="hyperparameter YAML with a section per algorithm (default: agents/hyperparams.yml)")
+    tr.add_argument("--timesteps", type=int, help="total environment steps (overrides the config)")
+    tr.add_argument("--n-envs", type=int, help="parallel environments (overrides the config)")
+    tr.add_argument("--seed", type=int, default=0)
+    tr.add_argument("--out", help="run folder (default runs/ALGO)")
+    tr.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
+    tr.add_argument("--quiet", action="store_true")
+    tr.set_defaults(func=cmd_train)
 
     cyc = sub.add_parser("cycles", help="list the built-in drive cycles")
     cyc.add_argument("--json", action="store_true")

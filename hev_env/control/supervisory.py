@@ -50,7 +50,8 @@ class SupervisoryController:
 
 
 # Controllers by name, as "module:attribute" so that naming one imports only what it needs.
-CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC", "ecms": "agents.ecms:ECMS", "dp": "agents.dp:DynamicProgramming"}
+CONTROLLERS = {"rule": "agents.rule_based:RuleBasedVSC", "ecms": "agents.ecms:ECMS", "dp": "agents.dp:DynamicProgramming",
+               "ppo": "agents.sb3:shipped_ppo"}
 
 
 def register_controller(name: str, entry_point: str) -> None:
@@ -58,10 +59,16 @@ def register_controller(name: str, entry_point: str) -> None:
 
 
 def make_controller(spec) -> SupervisoryController:
-    """A controller object, or one built by registered name (``"rule"``)."""
+    """A controller object, one built by registered name (``"rule"``, ``"ecms"``, ``"dp"``,
+    ``"ppo"`` - the shipped policy), or a trained policy as ``ALGO:PATH`` (``ppo:runs/x``)."""
     if isinstance(spec, SupervisoryController) or hasattr(spec, "act"):
         return spec
     name = str(spec)
+    algo, sep, path = name.partition(":")
+    if sep and algo in ("ppo", "sac", "td3"):
+        from agents.sb3 import SB3Controller
+
+        return SB3Controller(path, algo)
     if name not in CONTROLLERS:
         import difflib
 

@@ -47,3 +47,26 @@ def table() -> str:
     for i, (name, unit, lo, hi) in enumerate(FEATURES):
         lines.append(f"| {i} | {name} | {unit} | {lo:g} .. {hi:g} |")
     return "\n".join(lines)
+
+
+def from_inputs(s, cycle) -> np.ndarray:
+    """The observation of a :class:`~hev_env.control.SupervisoryInput` on a cycle: the one
+    function both the environment and a trained policy used as a controller call."""
+    t = s.time_s
+    physical = np.array([
+        s.speed_mps,
+        s.target_speed_mps,
+        *(cycle.target_speed(t + p) for p in PREVIEW_S),
+        s.accel_mps2,
+        s.demand_power_w * 1e-3,
+        s.soc,
+        s.battery_temp_c,
+        1.0 if s.engine_on else 0.0,
+        s.engine_speed_rad_s * 30.0 / np.pi,
+        1.0 if s.gen_brake_locked else 0.0,
+        s.grade,
+        min(t / cycle.duration_s, 1.0),
+        s.discharge_limit_w * 1e-3,
+        s.charge_limit_w * 1e-3,
+    ])
+    return scale(physical)

@@ -14,7 +14,7 @@ from ..cycles import Cycle, load_cycle
 from ..errors import ConfigError
 from ..params import Vehicle, load_vehicle
 from ..plant import layout as PL
-from ..plant.battery import KELVIN, power_limits
+from ..plant.battery import KELVIN
 from ..plant.plant import DEFAULT_DT_S
 from ..simulation import DriveSession, soc_correction_efficiency
 from . import observation as OBS
@@ -250,26 +250,7 @@ class PowerSplitHEVEnv(gym.Env):
         return self._observation(), float(sum(terms.values())), terminated, truncated, info
 
     def _observation(self) -> np.ndarray:
-        s = self.session
-        x, row, t, c = s.plant.state, s.last_row, s.time_s, s.cycle
-        dis, chg = power_limits(s.plant.params.battery, s.tables, x[PL.S_SOC], x[PL.S_BATT_TEMP])
-        physical = np.array([
-            x[PL.S_SPEED],
-            c.target_speed(t),
-            *(c.target_speed(t + p) for p in OBS.PREVIEW_S),
-            x[PL.S_ACCEL],
-            (row[CL.R_DEMAND_POWER] if row is not None else 0.0) * 1e-3,
-            x[PL.S_SOC],
-            x[PL.S_BATT_TEMP] - KELVIN,
-            1.0 if (row is not None and row[PL.O_ENG_MODE] == 2) else 0.0,
-            x[PL.S_OMEGA_ENG] / RPM,
-            row[PL.O_GB_LOCKED] if row is not None else 0.0,
-            np.interp(t, c.time_s, c.grade),
-            min(t / c.duration_s, 1.0),
-            dis * 1e-3,
-            chg * 1e-3,
-        ])
-        return OBS.scale(physical)
+        return OBS.from_inputs(self.session.inputs(), self.session.cycle)
 
     def _info(self, row, terms, power=0.0, gen_brake=False) -> dict:
         s = self.session

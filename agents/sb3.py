@@ -1,0 +1,284 @@
+"""Training and loading stable-baselines3 agents (needs the ``rl`` extra: stable-baselines3, torch).
+
+A run folder holds everything to reproduce and resume it:
+
+    config.yaml         the resolved hyperparameters and environment arguments
+    command.txt         the command line
+    checkpoint/         model.zip (weights, optimiser, step count) and vecnormalize.pkl, written
+                        atomically every checkpoint_freq steps, on Ctrl-C and at the end
+    eval.csv            periodic evaluation on the held-out cycles (SOC-corrected mpg), also in tb/
+    model.zip, vecnormalize.pkl   the final policy and its observation-normalisation statistics
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import os
+import shutil
+import sys
+import tempfile
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+import yaml
+
+from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
+from hev_env.errors import ConfigError
+
+ALGOS = ("ppo", "sac", "td3")
+RUN_KEYS = {"policy", "normalize", "n_envs", "total_timesteps", "env_kwargs", "eval_cycles", "eval_freq", "checkpoint_freq"}
+
+
+def load_hyperparams(algo: str, config: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> dict:
+    if algo not in ALGOS:
+        raise ConfigError(f"unknown algorithm {algo!r}; allowed: {', '.join(ALGOS)}")
+    text = Path(config).read_text() if config else resources.files("agents").joinpath("hyperparams.yml").read_text()
+    try:
+        raw = yaml.safe_load(text) or {}
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{config}: malformed YAML: {str(exc).splitlines()[0]}") from None
+    if algo not in raw:
+        raise ConfigError(f"{config or 'hyperparams.yml'}: no {algo!r} section; it has {', '.join(raw) or 'none'}")
+    params = copy.deepcopy(raw[algo])
+    params.update({k: v for k, v in (overrides or {}).items() if v is not None})
+    return params
+
+
+def _import_sb3():
+    try:
+        import stable_baselines3  # noqa: F401
+    except ImportError:
+        raise ConfigError("training needs stable-baselines3 and torch: pip install 'hev_env[rl]'") from None
+    import stable_baselines3 as sb3
+
+    return sb3
+
+
+def _make_env_fn(env_kwargs, seed, rank):
+    def make():
+        import gymnasium as gym
+        from stable_baselines3.common.monitor import Monitor
+
+        import hev_env  # noqa: F401  (registers the id in a subprocess)
+
+        env = Monitor(gym.make("hev_env/PowerSplitHEV-v0", **env_kwargs))
+        env.reset(seed=seed + rank)
+        return env
+
+    return make
+
+
+def _vec_env(params, seed):
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    n = int(params.get("n_envs", 1))
+    fns = [_make_env_fn(params.get("env_kwargs", {}), seed, i) for i in range(n)]
+    return SubprocVecEnv(fns) if n > 1 else DummyVecEnv(fns)
+
+
+def _atomic_save(save, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
+    try:
+        save(tmp)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def save_checkpoint(model, out: Path, folder: str = "checkpoint") -> None:
+    """Weights, optimiser state, step count and normalisation statistics, each written atomically."""
+    target = out / folder
+    # SB3 appends .zip to a name without it: save to a .zip temporary name
+    _atomic_save(lambda tmp: model.save(tmp), target / "model.zip")
+    env = model.get_env()
+    if hasattr(env, "save") and hasattr(env, "obs_rms"):
+        _atomic_save(lambda tmp: env.save(tmp), target / "vecnormalize.pkl")
+
+
+def evaluate(model, normalizer, cycles, vehicle="escape_hybrid_2005", env_kwargs=None) -> dict:
+    """SOC-corrected mpg of the deterministic policy on each cycle (observations normalised with
+    the training statistics, frozen)."""
+    from hev_env.envs import PowerSplitHEVEnv
+
+    kwargs = {k: v for k, v in (env_kwargs or {}).items() if k in ("vehicle", "control_dt_s", "dt_s", "reward_weights")}
+    results = {}
+    for cycle in cycles:
+        env = PowerSplitHEVEnv(cycle=cycle, **kwargs)
+        obs, _ = env.reset(seed=0)
+        done = False
+        while not done:
+            o = normalizer.normalize_obs(obs[None, :]) if normalizer is not None else obs[None, :]
+            action, _ = model.predict(o, deterministic=True)
+            obs, _, term, trunc, _ = env.step(action[0])
+            done = term or trunc
+        m = env.session.metrics()
+        results[cycle] = {"soc_corrected_mpg": m["soc_corrected_mpg"], "delta_soc": m["soc_final"] - m["soc_initial"],
+                          "terminated": bool(term)}
+    return results
+
+
+def train(algo: str, out: str | Path, config: str | Path | None = None, timesteps: int | None = None,
+          n_envs: int | None = None, seed: int = 0, resume: bool = False, command: str = "",
+          progress: bool = True) -> Path:
+    sb3 = _import_sb3()
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    out = Path(out)
+    if resume:
+        if not (out / "config.yaml").exists() or not (out / "checkpoint" / "model.zip").exists():
+            raise ConfigError(f"{out}: nothing to resume (no config.yaml and checkpoint/model.zip)")
+        params = yaml.safe_load((out / "config.yaml").read_text())
+        if timesteps:
+            params["total_timesteps"] = int(timesteps)
+    else:
+        if (out / "checkpoint" / "model.zip").exists():
+            raise ConfigError(f"{out}: a run is already there; use --resume to continue it or choose another --out")
+        params = load_hyperparams(algo, config, {"total_timesteps": timesteps, "n_envs": n_envs})
+        params["algo"], params["seed"] = algo, seed
+        out.mkdir(parents=True, exist_ok=True)
+        _atomic_save(lambda tmp: Path(tmp).write_text(yaml.safe_dump(params, sort_keys=False)), out / "config.yaml")
+    with open(out / "command.txt", "a") as f:
+        f.write((command or " ".join(sys.argv)) + "\n")
+
+    algo = params["algo"]
+    cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
+    hyper = {k: v for k, v in params.items() if k not in RUN_KEYS | {"algo", "seed"}}
+    venv = _vec_env(params, params["seed"])
+    if resume:
+        venv = VecNormalize.load(str(out / "checkpoint" / "vecnormalize.pkl"), venv) if params.get("normalize") else venv
+        model = cls.load(str(out / "checkpoint" / "model.zip"), env=venv)
+    else:
+        if params.get("normalize"):
+            venv = VecNormalize(venv, norm_obs=True, norm_reward=True, gamma=params.get("gamma", 0.99))
+        model = cls(params.get("policy", "MlpPolicy"), venv, seed=params["seed"], verbose=0, **hyper)
+    model.set_logger(configure(str(out / "tb"), ["csv", "tensorboard"] if _has_tensorboard() else ["csv"]))
+    total = int(params["total_timesteps"])
+    eval_cycles = params.get("eval_cycles", [])
+
+    class RunCallback(BaseCallback):
+        def __init__(self):
+            super().__init__()
+            self.bar = None
+            self.next_checkpoint = self.next_eval = 0
+
+        def _on_training_start(self):
+            done = self.model.num_timesteps
+            self.next_checkpoint = done + params.get("checkpoint_freq", 20000)
+            self.next_eval = done + params.get("eval_freq", 50000)
+            if progress and sys.stderr.isatty():
+                from tqdm import tqdm
+
+                self.bar = tqdm(total=total, initial=done, unit="step", desc=f"{algo} training", file=sys.stderr)
+
+        def _on_step(self):
+            n = self.model.num_timesteps
+            if self.bar is not None:
+                self.bar.update(n - self.bar.n)
+            if n >= self.next_checkpoint:
+                save_checkpoint(self.model, out)
+                self.next_checkpoint += params.get("checkpoint_freq", 20000)
+            if eval_cycles and n >= self.next_eval:
+                self.next_eval += params.get("eval_freq", 50000)
+                self._evaluate(n)
+            return True
+
+        def _evaluate(self, n):
+            env = self.model.get_env()
+            results = evaluate(self.model, env if hasattr(env, "obs_rms") else None, eval_cycles, env_kwargs=params.get("env_kwargs"))
+            new = not (out / "eval.csv").exists()
+            with open(out / "eval.csv", "a", newline="") as f:
+                writer = csv.writer(f)
+                if new:
+                    writer.writerow(["timesteps", "cycle", "soc_corrected_mpg", "delta_soc", "terminated"])
+                for cycle, r in results.items():
+                    writer.writerow([n, cycle, f"{r['soc_corrected_mpg']:.3f}", f"{r['delta_soc']:.4f}", r["terminated"]])
+                    self.logger.record(f"eval/{cycle}_soc_corrected_mpg", r["soc_corrected_mpg"])
+
+        def _on_training_end(self):
+            if self.bar is not None:
+                self.bar.close()
+
+    remaining = max(total - model.num_timesteps, 0)
+    try:
+        if remaining > 0:  # (learning resets the envs, which moves the normalisation statistics)
+            model.learn(total_timesteps=remaining, callback=RunCallback(), reset_num_timesteps=False)
+    except KeyboardInterrupt:
+        save_checkpoint(model, out)
+        print(f"interrupted at {model.num_timesteps} steps; checkpoint saved in {out / 'checkpoint'}", file=sys.stderr)
+        raise
+    finally:
+        venv.close()
+    save_checkpoint(model, out)
+    _atomic_save(lambda tmp: shutil.copyfile(out / "checkpoint" / "model.zip", tmp), out / "model.zip")
+    if (out / "checkpoint" / "vecnormalize.pkl").exists():
+        _atomic_save(lambda tmp: shutil.copyfile(out / "checkpoint" / "vecnormalize.pkl", tmp), out / "vecnormalize.pkl")
+    return out
+
+
+def _has_tensorboard() -> bool:
+    try:
+        import tensorboard  # noqa: F401
+
+        return True
+    except ImportError:
+        return False
+
+
+class SB3Controller(SupervisoryController):
+    """A trained stable-baselines3 policy as a supervisory controller for simulate() and the benchmark:
+    it builds the environment's observation from the same inputs (``observation.from_inputs``),
+    normalised with the training statistics, and maps its action as the environment does."""
+
+    def __init__(self, path: str | Path, algo: str | None = None):
+        sb3 = _import_sb3()
+        path = Path(path)
+        model_path = path / "model.zip" if path.is_dir() else path
+        if not model_path.exists():
+            raise ConfigError(f"{model_path}: no such policy file")
+        algo = algo or "ppo"
+        self.model = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo].load(str(model_path), device="cpu")
+        norm_path = model_path.parent / "vecnormalize.pkl"
+        self.obs_rms = None
+        if norm_path.exists():
+            import pickle
+
+            with open(norm_path, "rb") as f:
+                vn = pickle.load(f)
+            self.obs_rms, self.clip_obs, self.epsilon = vn.obs_rms, vn.clip_obs, vn.epsilon
+        self.name = f"{algo}:{path}"
+
+    def reset(self, vehicle, cycle, control_dt_s: float) -> None:
+        from hev_env.control.operating_line import optimal_operating_line
+
+        self._cycle = cycle
+        self._max_power_w = optimal_operating_line(vehicle.engine).max_power_w
+
+    def act(self, s: SupervisoryInput) -> SupervisoryCommand:
+        from hev_env.envs.observation import from_inputs
+
+        obs = from_inputs(s, self._cycle)
+        if self.obs_rms is not None:
+            obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs)
+        action, _ = self.model.predict(obs.astype(np.float32)[None, :], deterministic=True)
+        a = np.clip(action[0], -1.0, 1.0)
+        return SupervisoryCommand(max(float(a[0]), 0.0) * self._max_power_w, bool(a[1] > 0.0))
+
+
+SHIPPED_POLICY = "policies/ppo_escape_hybrid_2005"
+
+
+def shipped_ppo() -> SB3Controller:
+    """The PPO policy shipped with the package (configs/ppo_shipped.yml reproduces it)."""
+    folder = resources.files("agents").joinpath(SHIPPED_POLICY)
+    if not folder.joinpath("model.zip").is_file():
+        raise ConfigError("no shipped PPO policy in this installation; train one with hev train --algo ppo "
+                          "and use --controller ppo:PATH")
+    return SB3Controller(Path(str(folder)), "ppo")
