@@ -195,13 +195,13 @@ def cmd_benchmark(args) -> int:
     from agents.benchmark import ROW_KEYS, bar_chart, markdown, run_benchmark, to_csv
     from hev_env.control import make_controller
 
+    import hev_env
+
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     cycles = [c.strip() for c in args.cycles.split(",") if c.strip()]
-    for name in controllers:
-        make_controller(name)  # an unknown name fails here, before any run
+    for name in controllers:  # an unknown controller or cycle fails here, before any run
+        make_controller(name)
     for name in cycles:
-        import hev_env
-
         hev_env.load_cycle(name)
     rows = run_benchmark(controllers, cycles, args.vehicle_file or args.vehicle or "escape_hybrid_2005", _parse_set(args.set))
     rows = [{k: r[k] for k in ROW_KEYS} for r in rows]

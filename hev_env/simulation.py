@@ -30,7 +30,7 @@ GALLON_L = 3.785411784
 KM_PER_MILE = 1.609344
 CHARGING_PATH_EFFICIENCY = 0.85  # MG1 + inverter + battery, when the engine recharges the battery
 
-TRACE_COLUMNS = {  # trace column: (row column, scale)
+TRACE_COLUMNS = {  # trace column: (row column, scale); the temperature's offset and the request are added after
     "time_s": ("time_s", 1.0),
     "target_speed_mps": ("target_speed_mps", 1.0),
     "speed_mps": ("speed_mps", 1.0),
@@ -54,7 +54,6 @@ TRACE_COLUMNS = {  # trace column: (row column, scale)
     "fuel_g_step": ("fuel_kg_step", 1e3),
     "gen_brake_engaged": ("gen_brake_locked", 1.0),
     "friction_brake_torque_nm": ("front_brake_torque_nm", 1.0),
-    "engine_power_request_kw": (None, 1e-3),
     "overrides": ("overrides", 1.0),
 }
 
@@ -152,7 +151,7 @@ class DriveSession:
     def trace(self) -> pd.DataFrame:
         """The rows so far, in the trace's public columns and units."""
         frame = pd.DataFrame(self.rows[: self.k], columns=list(CL.ROW_NAMES))
-        trace = pd.DataFrame({name: frame[src] * scale for name, (src, scale) in TRACE_COLUMNS.items() if src})
+        trace = pd.DataFrame({name: frame[src] * scale for name, (src, scale) in TRACE_COLUMNS.items()})
         trace["battery_temp_c"] = frame["battery_temp_k"] - KELVIN
         trace["engine_power_request_kw"] = self.requests[: self.k] * 1e-3
         trace["mode"] = [PL.MODE_NAMES[int(m)] for m in frame["mode"]]

@@ -234,3 +234,20 @@ battery:
     factor: [0.2, 0.5, 0.8, 1.0, 1.0, 0.5, 0.0]
   soc_min: 0.20                       # EST: hard limits (a run that leaves them has failed)
   soc_max: 0.90
+
+driver:                               # the driver model (EST: tuned for RMS tracking below 0.1 m/s on the EPA cycles)
+  speed_gain_per_s: 1.2               # acceleration asked per m/s of speed error
+  integral_gain_per_s2: 0.15
+  preview_s: 1.0                      # feed-forward of the target's acceleration over this horizon
+  hold_brake_share: 0.3               # brake pedal that holds the car at a standstill target
+  stop_speed_m_s: 0.3                 # below this with a zero target the driver holds the brake
+
+control:                              # the low-level controller (EST: engineering choices)
+  engine_on_power_w: 500              # a supervisory request below this is engine off (EV)
+  engine_speed_bandwidth_rad_s: 6.0   # MG1's engine-speed loop
+  engine_speed_damping_ratio: 1.0
+  engine_speed_ramp_rpm_per_s: 1500   # how fast the engine speed target may move
+  soc_engine_forced_on: 0.35          # below this SOC the engine runs, whatever is asked
+  forced_charge_power_w: 8000         # and charges the battery with this on top of the drive
+  regen_min_speed_m_s: 1.0            # regeneration fades out between these speeds towards a stop
+  regen_full_speed_m_s: 3.0
