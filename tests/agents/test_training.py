@@ -58,3 +58,15 @@ def test_trained_policy_drives_simulate(run, capsys):
 def test_refuses_to_overwrite_a_run(run):
     with pytest.raises(Exception, match="already there"):
         train("ppo", run, progress=False)
+
+
+def test_the_shipped_policy_drives_a_cycle():
+    from importlib import resources
+
+    from agents.sb3 import SHIPPED_POLICY
+    from hev_env import simulate
+
+    if not resources.files("agents").joinpath(SHIPPED_POLICY, "model.zip").is_file():
+        pytest.skip("no shipped policy in this checkout")
+    m = simulate("escape_hybrid_2005", "stop_and_go", "ppo").metrics
+    assert np.isfinite(m["soc_corrected_mpg"]) and m["speed_error_rms_mps"] < 0.5
