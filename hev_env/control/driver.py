@@ -9,8 +9,6 @@ the driver holds the car on the brake.
 
 from typing import NamedTuple
 
-import numpy as np
-
 from ..plant._jit import jit
 from ..plant.electric_machine import torque_limit
 from ..plant.road_load import aero_force, coulomb_force, grade_force, other_viscous_force
@@ -43,15 +41,15 @@ def available_wheel_torque(dp, p, tables, speed, v_bus):
 
 
 @jit
-def driver_step(dp, p, tables, cs, cycle_t, cycle_v, t, speed, grade_angle, v_bus, dt):
-    """Return (target speed, accelerator, brake, wheel torque demand [N m at the axle])."""
-    target = np.interp(t, cycle_t, cycle_v)
-    ahead = np.interp(t + dp.preview_s, cycle_t, cycle_v)
+def driver_step(dp, p, tables, cs, target, ahead, speed, grade, v_bus, dt):
+    """Return (accelerator, brake, wheel torque demand [N m at the axle]) for the cycle's
+    ``target`` speed now and ``ahead`` (``preview_s`` later) on a road of ``grade``
+    (a :class:`~hev_env.plant.road_load.Grade`)."""
     rl = p.road
     accel_ff = (ahead - target) / dp.preview_s
-    force_road = aero_force(rl, target) + other_viscous_force(rl, target) + grade_force(rl, grade_angle)
+    force_road = aero_force(rl, target) + other_viscous_force(rl, target) + grade_force(rl, grade)
     if target > 0.0:
-        force_road += coulomb_force(rl, target, grade_angle)
+        force_road += coulomb_force(rl, target, grade)
     error = target - speed
     force = dp.equivalent_mass_kg * (accel_ff + dp.speed_gain_per_s * error
                                      + dp.integral_gain_per_s2 * cs[K_DRIVER_INTEGRAL]) + force_road
@@ -67,4 +65,4 @@ def driver_step(dp, p, tables, cs, cycle_t, cycle_v, t, speed, grade_angle, v_bu
     saturated = (accel >= 1.0 and error > 0.0) or (brake >= 1.0 and error < 0.0)
     if not saturated and not (target <= 0.0 and speed < dp.stop_speed_m_s):
         cs[K_DRIVER_INTEGRAL] += error * dt  # anti-windup: no integration against a pedal stop
-    return target, accel, brake, accel * available - brake * dp.brake_max_torque_nm
+    return accel, brake, accel * available - brake * dp.brake_max_torque_nm

@@ -5,18 +5,20 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
+import numba
 import numpy as np
 
 from ..params import Vehicle
-from ..plant._jit import jit
-from ..plant.core import plant_step
+from ..plant._jit import jit, jit_alloc
+from ..plant.core import operating_limits, plant_step_on
 from ..plant.engine import ENGINE_ON
 from ..plant.layout import (
     E_AMBIENT_K, E_GRADE, E_MU_ROAD, ENV_SIZE, COMMAND_SIZE, O_ENG_MODE, O_ENG_TORQUE, O_FUEL_RATE, O_GB_LOCKED,
     O_MODE, O_SPEED, OUTPUT_SIZE, S_OMEGA_WL, S_OMEGA_WR, S_SPEED, S_TIME, S_V_TERM,
 )
-from ..plant.maps import TableBuilder
+from ..plant.maps import TableBuilder, interp_at, seek
 from ..plant.plant import Plant
+from ..plant.road_load import road_grade
 from .driver import DriverParams, driver_step
 from .layout import (
     K_ENGINE_ON_STEPS, K_ENGINE_STARTS, K_ENGINE_TORQUE, K_ENGINE_WAS_ON, K_ERR_MAX, K_ERR_SQ_SUM, K_GB_LOCKED,
@@ -80,11 +82,44 @@ def build_control_params(vehicle: Vehicle, plant: Plant) -> tuple[ControlParams,
     return ControlParams(driver, low_level), tb.build(), line
 
 
-@jit
 def drive(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt,
           power_request, gen_brake_request, mu_road, ambient_k, row):
     """Run ``steps`` plant steps with the driver following the cycle and the low-level control
     serving the held supervisory command; fill ``row``. Returns False on a numerical fault."""
+    args = (p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, int(steps), float(dt), float(power_request),
+            bool(gen_brake_request), float(mu_road), float(ambient_k), row)
+    return _compiled_drive(args)(*args)
+
+
+# numba types every argument of every call: the nested parameter tuples take it ~45 us, as long as
+# 70 plant steps. Python calls drive once per control step with the same tuples, so the compiled
+# entry point for their types is looked up once per parameter set, then called directly.
+_ENTRY_POINTS: dict = {}  # (id(p), id(cp)) -> (p, cp, entry point)
+
+
+def _plain_vector(a) -> bool:
+    return type(a) is np.ndarray and a.dtype == np.float64 and a.ndim == 1 and a.flags.c_contiguous
+
+
+def _compiled_drive(args):
+    p, cp = args[0], args[1]
+    if not hasattr(drive_loop, "overloads") or not all(map(_plain_vector, args[2:9] + args[15:])):
+        return drive_loop  # NUMBA_DISABLE_JIT, or unusual arrays: let numba type everything
+    hit = _ENTRY_POINTS.get((id(p), id(cp)))
+    if hit is None or hit[0] is not p or hit[1] is not cp:
+        signature = tuple(numba.typeof(a) for a in args)
+        if signature not in drive_loop.overloads:
+            drive_loop.compile(signature)
+        if len(_ENTRY_POINTS) > 64:
+            _ENTRY_POINTS.clear()
+        hit = _ENTRY_POINTS[(id(p), id(cp))] = (p, cp, drive_loop.overloads[signature].entry_point)
+    return hit[2]
+
+
+@jit_alloc
+def drive_loop(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt,
+               power_request, gen_brake_request, mu_road, ambient_k, row):
+    """The compiled :func:`drive`."""
     cmd = np.zeros(COMMAND_SIZE)
     env = np.zeros(ENV_SIZE)
     out = np.zeros(OUTPUT_SIZE)
@@ -92,18 +127,33 @@ def drive(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt,
     env[E_AMBIENT_K] = ambient_k
     flags = 0
     fuel = 0.0
-    target = accel = brake = demand = 0.0
+    accel = brake = demand = 0.0
+    preview = cp.driver.preview_s
+    # the time only advances: each cycle lookup starts from the last one's bracket
+    t = x[S_TIME]
+    now = seek(cycle_t, t, np.searchsorted(cycle_t, t))
+    later = seek(cycle_t, t + preview, np.searchsorted(cycle_t, t + preview))
+    target_next = interp_at(cycle_t, cycle_v, t, now)
+    target = target_next
+    grade_value = interp_at(cycle_t, cycle_g, t, now)
+    grade = road_grade(grade_value)
     for _ in range(steps):
         t = x[S_TIME]
-        grade = np.interp(t, cycle_t, cycle_g)
-        env[E_GRADE] = grade
+        target = target_next  # looked up at this time at the end of the last step
+        later = seek(cycle_t, t + preview, later)
+        ahead = interp_at(cycle_t, cycle_v, t + preview, later)
+        g = interp_at(cycle_t, cycle_g, t, now)
+        if g != grade_value:  # the trigonometry only when the grade changes
+            grade_value = g
+            grade = road_grade(g)
+        env[E_GRADE] = g
         speed = x[S_SPEED]
-        target, accel, brake, demand = driver_step(cp.driver, p, tables, cs, cycle_t, cycle_v, t, speed,
-                                                   np.arctan(grade), x[S_V_TERM], dt)
-        step_flags = low_level_step(cp.low_level, p, tables, x, cs, power_request, gen_brake_request, demand,
+        accel, brake, demand = driver_step(cp.driver, p, tables, cs, target, ahead, speed, grade, x[S_V_TERM], dt)
+        limits = operating_limits(p, tables, x)
+        step_flags = low_level_step(cp.low_level, p, tables, x, cs, limits, power_request, gen_brake_request, demand,
                                     speed, dt, cmd)
         flags |= step_flags
-        if plant_step(p, tables, x, books, cmd, env, dt, out):
+        if plant_step_on(p, tables, x, books, cmd, env, grade, limits, dt, out):
             row[:OUTPUT_SIZE] = out
             return False
         cs[K_ENGINE_TORQUE] = out[O_ENG_TORQUE]
@@ -115,10 +165,13 @@ def drive(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt,
         cs[K_ENGINE_ON_STEPS] += 1.0 if engine_on else 0.0
         cs[K_STEPS] += 1.0
         cs[K_MODE_STEPS + int(out[O_MODE])] += 1.0
-        for bit in range(8):
-            if step_flags & (1 << bit):
-                cs[K_OVERRIDE_STEPS + bit] += 1.0
-        err = np.interp(x[S_TIME], cycle_t, cycle_v) - out[O_SPEED]
+        if step_flags:
+            for bit in range(8):
+                if step_flags & (1 << bit):
+                    cs[K_OVERRIDE_STEPS + bit] += 1.0
+        now = seek(cycle_t, x[S_TIME], now)
+        target_next = interp_at(cycle_t, cycle_v, x[S_TIME], now)
+        err = target_next - out[O_SPEED]
         cs[K_ERR_SQ_SUM] += err * err
         cs[K_ERR_MAX] = max(cs[K_ERR_MAX], abs(err))
         fuel += out[O_FUEL_RATE] * dt

@@ -18,7 +18,6 @@ Every time a protection changes the supervisory request, the step sets an overri
 from typing import NamedTuple
 
 from ..plant._jit import jit
-from ..plant.battery import power_limits
 from ..plant.electric_machine import power_loss, torque_limit
 from ..plant.engine import ENGINE_ON, max_torque
 from ..plant.layout import (
@@ -89,8 +88,9 @@ def achievable_engine_power(lp, p, tables, w_eng, w_mot, v_bus):
 
 
 @jit
-def low_level_step(lp, p, tables, x, cs, power_request, gen_brake_request, wheel_demand, speed, dt, cmd):
-    """Write the actuator commands to ``cmd``; return the override flags of this step."""
+def low_level_step(lp, p, tables, x, cs, limits, power_request, gen_brake_request, wheel_demand, speed, dt, cmd):
+    """Write the actuator commands to ``cmd``; return the override flags of this step. ``limits``
+    are the plant's :func:`~hev_env.plant.core.operating_limits` at ``x``."""
     pp = p.planetary
     bat = p.battery
     flags = 0
@@ -98,7 +98,7 @@ def low_level_step(lp, p, tables, x, cs, power_request, gen_brake_request, wheel
     w_mot = x[S_OMEGA_MOT]
     w_gen = pp.a * w_eng - pp.b * w_mot
     v_bus = x[S_V_TERM]
-    dis_limit, chg_limit = power_limits(bat, tables, x[S_SOC], x[S_BATT_TEMP])
+    dis_limit, chg_limit = limits.discharge_limit_w, limits.charge_limit_w
     mg1_limit = MG1_SPEED_MARGIN * lp.mg1_max_speed_rad_s
 
     # engine on / off, with the SOC floor and MG1's speed range as protections
@@ -182,7 +182,7 @@ def low_level_step(lp, p, tables, x, cs, power_request, gen_brake_request, wheel
     # MG1 must react the engine (J alpha = T_eng + a T_gen, T_gen >= -T_mg1_max) with a reserve,
     # and still slow it when the loop asks: else the engine runs away. The engine torque is held
     # to what MG1 can hold at its speed.
-    mg1_limit_now = torque_limit(p.mg1, tables, w_gen, v_bus)
+    mg1_limit_now = limits.mg1_torque_max
     mg1_reaction = MG1_REACTION_SHARE * pp.a * mg1_limit_now + pp.j_eng_eff * min(alpha, 0.0)
     if not locked and t_eng_cmd > max(mg1_reaction, 0.0):
         t_eng_cmd = max(mg1_reaction, 0.0)
@@ -207,7 +207,7 @@ def low_level_step(lp, p, tables, x, cs, power_request, gen_brake_request, wheel
         fade = (speed - lp.regen_min_speed_m_s) / (lp.regen_full_speed_m_s - lp.regen_min_speed_m_s)
         wheel_target = wheel_demand * min(max(fade, 0.0), 1.0)
     t_mot = wheel_target * dr - engine_share
-    t_lim = torque_limit(p.mg2, tables, w_mot, v_bus)
+    t_lim = limits.mg2_torque_max
     t_mot = min(max(t_mot, -t_lim), t_lim)
 
     # battery power protection

@@ -36,4 +36,5 @@ if "NUMBA_CACHE_DIR" not in os.environ:
     numba.config.CACHE_DIR = str(base / _source_hash())
 
 # error_model="numpy" lets 0/0 give NaN instead of raising, which the plant's own checks report.
-jit = njit(cache=True, error_model="numpy", fastmath=False)
+jit = njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
+jit_alloc = njit(cache=True, error_model="numpy", fastmath=False)

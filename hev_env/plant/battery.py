@@ -16,7 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ._jit import jit
-from .maps import Curve, interp1
+from .maps import Curve, at, bracket, interp1, rebracket
 
 KELVIN = 273.15
 
@@ -39,6 +39,8 @@ class BatteryParams(NamedTuple):
     discharge_limit_vs_soc: Curve  # factor over SOC
     charge_limit_vs_soc: Curve
     limit_vs_temp: Curve  # factor over K
+    rc_decay: float  # step_decays at the plant step
+    thermal_decay: float
 
 
 @jit
@@ -62,8 +64,10 @@ def internal_resistance(p, tables, soc, temp_k, discharging):
 def power_limits(p, tables, soc, temp_k):
     """(discharge, charge) power limits [W], both >= 0, from SOC and temperature."""
     f_t = interp1(tables, p.limit_vs_temp, temp_k)
-    dis = p.discharge_power_max_w * f_t * interp1(tables, p.discharge_limit_vs_soc, soc)
-    chg = p.charge_power_max_w * f_t * interp1(tables, p.charge_limit_vs_soc, soc)
+    i, w = bracket(tables, p.discharge_limit_vs_soc, soc)
+    j, wj = rebracket(tables, p.charge_limit_vs_soc, soc, p.discharge_limit_vs_soc, i, w)
+    dis = p.discharge_power_max_w * f_t * at(tables, p.discharge_limit_vs_soc, i, w)
+    chg = p.charge_power_max_w * f_t * at(tables, p.charge_limit_vs_soc, j, wj)
     return dis, chg
 
 
@@ -71,9 +75,12 @@ def power_limits(p, tables, soc, temp_k):
 def electrical_state(p, tables, soc, temp_k):
     """(OCV, discharge resistance, charge resistance) at this SOC and temperature."""
     f_t = resistance_temperature_factor(p, temp_k)
-    return (open_circuit_voltage(p, tables, soc, temp_k),
-            interp1(tables, p.resistance_discharge, soc) * f_t,
-            interp1(tables, p.resistance_charge, soc) * f_t)
+    i, w = bracket(tables, p.resistance_discharge, soc)  # one bracket for the curves over one SOC axis
+    j, wj = rebracket(tables, p.resistance_charge, soc, p.resistance_discharge, i, w)
+    k, wk = rebracket(tables, p.ocv, soc, p.resistance_discharge, i, w)
+    return (at(tables, p.ocv, k, wk) + p.ocv_temp_coeff_v_per_k * (temp_k - p.reference_temp_k),
+            at(tables, p.resistance_discharge, i, w) * f_t,
+            at(tables, p.resistance_charge, j, wj) * f_t)
 
 
 @jit
@@ -99,9 +106,25 @@ def current_from_power(ocv_minus_vrc, resistance, power):
 
 
 @jit
+def step_decays(p, dt):
+    """exp(-dt/tau) of the RC branch (0 without it) and of the thermal mass over a step ``dt``."""
+    rc = np.exp(-dt / (p.rc_resistance_ohm * p.rc_capacitance_f)) if p.rc_resistance_ohm > 0.0 else 0.0
+    return rc, np.exp(-dt / (p.heat_capacity_j_per_k / p.cooling_w_per_k))
+
+
+@jit
 def battery_step(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambient_k, dt):
     """One step at terminal power ``power`` (W, + discharging), from the step's
-    :func:`electrical_state`.
+    :func:`electrical_state`, for any step ``dt``: see :func:`battery_update`."""
+    rc_decay, thermal_decay = step_decays(p, dt)
+    return battery_update(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambient_k, dt, rc_decay,
+                          thermal_decay)
+
+
+@jit
+def battery_update(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambient_k, dt, rc_decay, thermal_decay):
+    """:func:`battery_step` with the :func:`step_decays` of ``dt`` given (the plant's step has them
+    in its parameters: two exponentials fewer per step).
 
     Returns (soc, v_rc, temp_k, current, terminal voltage, ohmic+polarisation loss W,
     chemical power OCV*I W, feasible).
@@ -113,19 +136,15 @@ def battery_step(p, ocv, r_discharge, r_charge, soc, v_rc, temp_k, power, ambien
     if p.rc_resistance_ohm > 0.0:
         # power into the RC branch: the plant books what C holds as stored energy (rc_energy)
         rc_loss = v_rc * current
-        tau = p.rc_resistance_ohm * p.rc_capacitance_f
-        decay = np.exp(-dt / tau)
-        v_rc = v_rc * decay + p.rc_resistance_ohm * current * (1.0 - decay)
+        v_rc = v_rc * rc_decay + p.rc_resistance_ohm * current * (1.0 - rc_decay)
     heat = r * current * current
     if p.rc_resistance_ohm > 0.0:
         heat += v_rc * v_rc / p.rc_resistance_ohm
     soc_new = soc - current * dt / (3600.0 * p.capacity_ah)
     # lumped thermal mass, exact for heat held over the step
-    tau_th = p.heat_capacity_j_per_k / p.cooling_w_per_k
     t_eq = ambient_k + heat / p.cooling_w_per_k
-    temp_new = t_eq + (temp_k - t_eq) * np.exp(-dt / tau_th)
+    temp_new = t_eq + (temp_k - t_eq) * thermal_decay
     return soc_new, v_rc, temp_new, current, voltage, r * current * current + rc_loss, ocv * current, feasible
-
 
 
 @jit

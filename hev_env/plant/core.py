@@ -14,14 +14,16 @@ step, new velocities, then new positions from the new velocities):
 6. outputs, operating mode (§5) and the energy books (§7).
 """
 
+from typing import NamedTuple
+
 import numpy as np
 
-from ._jit import jit
-from .battery import battery_step, electrical_state, max_discharge_power, power_limits, rc_energy
+from ._jit import jit, jit_alloc
+from .battery import battery_update, electrical_state, max_discharge_power, power_limits, rc_energy
 from .brakes import brake_step
 from .clutches import generator_brake_capacity, solve_clutches
 from .driveline import axle_loads, coulomb_update, next_slip, tyre_force
-from .electric_machine import limit_to_bus_power, machine_step, power_at_mean_speed, stored_energy
+from .electric_machine import limit_to_bus_power, machine_step, power_at_mean_speed, stored_energy, torque_limit
 from .engine import ENGINE_ON, engine_step, next_mode
 from .layout import (
     B_AERO, B_BATT_CHEM, B_BATT_LOSS, B_ACCESSORY, B_BRAKES, B_DAMPING, B_ENGINE_LOSS, B_FUEL,
@@ -40,7 +42,17 @@ from .layout import (
     S_TIME, S_TWIST, S_V_RC, S_V_TERM,
 )
 from .planetary import free_velocities, generator_speed, kinetic_energy
-from .road_load import aero_force, coulomb_force, grade_force, other_viscous_force
+from .road_load import aero_force, coulomb_force, grade_force, other_viscous_force, road_grade
+
+class OperatingLimits(NamedTuple):
+    """What the machines and the battery can give at the state at the start of a step: the plant
+    and the low-level control (which reads the same state) both need them."""
+
+    mg1_torque_max: float  # N m, torque_limit at the generator speed and the bus voltage
+    mg2_torque_max: float
+    discharge_limit_w: float  # battery power_limits at its SOC and temperature
+    charge_limit_w: float
+
 
 # A battery power beyond its limit by less than this is rounding, not a violation.
 LIMIT_TOLERANCE_W = 1.0
@@ -76,16 +88,35 @@ def stored_mechanical_energy(p, x):
 
 
 @jit
+def operating_limits(p, tables, x):
+    """The :class:`OperatingLimits` at the state ``x``."""
+    v_bus = x[S_V_TERM]
+    w_gen = generator_speed(p.planetary, x[S_OMEGA_ENG], x[S_OMEGA_MOT])
+    dis_limit, chg_limit = power_limits(p.battery, tables, x[S_SOC], x[S_BATT_TEMP])
+    return OperatingLimits(torque_limit(p.mg1, tables, w_gen, v_bus), torque_limit(p.mg2, tables, x[S_OMEGA_MOT], v_bus),
+                           dis_limit, chg_limit)
+
+
+@jit
 def plant_step(p, tables, x, books, cmd, env, dt, out):
     """Advance the plant state ``x`` one step of ``dt`` seconds; write the outputs to ``out``.
+    Returns True on a numerical fault.
 
     ``p`` holds numbers only; every curve and map is an offset into ``tables`` (see ``maps``).
     """
+    return plant_step_on(p, tables, x, books, cmd, env, road_grade(env[E_GRADE]), operating_limits(p, tables, x),
+                         dt, out)
+
+
+@jit
+def plant_step_on(p, tables, x, books, cmd, env, grade, limits, dt, out):
+    """:func:`plant_step` on a road of known :class:`~.road_load.Grade` (``env``'s grade is not
+    read) with the :func:`operating_limits` of ``x`` known: a loop whose grade seldom changes
+    evaluates its trigonometry once, and the low-level control shares the limits."""
     pp = p.planetary
     dl = p.driveline
     rl = p.road
     r_w = dl.wheel_radius_m
-    grade = np.arctan(env[E_GRADE])
     mu_road = env[E_MU_ROAD]
     v_bus = x[S_V_TERM]
 
@@ -100,8 +131,10 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     mode = next_mode(p.engine, int(x[S_ENG_MODE]), cmd[C_FUEL_ON] > 0.5, w_eng)
     x[S_ENG_MODE] = mode
     t_eng, fuel = engine_step(p.engine, tables, x, S_ENG_LAG, mode, cmd[C_ENGINE_TORQUE], w_eng)
-    t_gen, p_gen, loss_gen = machine_step(p.mg1, tables, x, S_MG1, cmd[C_MG1_TORQUE], w_gen, v_bus, dt)
-    t_mot, p_mot, loss_mot = machine_step(p.mg2, tables, x, S_MG2, cmd[C_MG2_TORQUE], w_mot, v_bus, dt)
+    t_gen, p_gen, loss_gen = machine_step(p.mg1, tables, x, S_MG1, cmd[C_MG1_TORQUE], w_gen, v_bus,
+                                          limits.mg1_torque_max, dt)
+    t_mot, p_mot, loss_mot = machine_step(p.mg2, tables, x, S_MG2, cmd[C_MG2_TORQUE], w_mot, v_bus,
+                                          limits.mg2_torque_max, dt)
     # the machines cannot draw more than the battery's maximum-power point (less the accessories)
     bat = p.battery
     soc = x[S_SOC]
@@ -126,7 +159,10 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     vsx_r = w_r * r_w - v
     vsx_l = w_l * r_w - v
     f_r = tyre_force(dl, x[S_SLIP_R], vsx_r, v, mu_road, n_front)
-    f_l = tyre_force(dl, x[S_SLIP_L], vsx_l, v, mu_road, n_front)
+    if x[S_SLIP_L] == x[S_SLIP_R] and vsx_l == vsx_r:  # the sides run alike: the same force, without its trigonometry
+        f_l = f_r
+    else:
+        f_l = tyre_force(dl, x[S_SLIP_L], vsx_l, v, mu_road, n_front)
     j_w = dl.front_wheel_inertia_kg_m2
     wr_free = w_r + dt * (t_half - f_r * r_w) / j_w
     wl_free = w_l + dt * (t_half - f_l * r_w) / j_w
@@ -154,9 +190,9 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     p_gen = power_at_mean_speed(p.mg1, t_gen, wg_avg, loss_gen, p_gen)
     p_mot = power_at_mean_speed(p.mg2, t_mot, wm_avg, loss_mot, p_mot)
     p_batt = p_gen + p_mot + bat.accessory_power_w
-    dis_limit, chg_limit = power_limits(bat, tables, soc, temp)
-    soc_new, v_rc, temp_new, current, voltage, loss_batt, p_chem, feasible = battery_step(
-        bat, ocv, r_dis, r_chg, soc, x[S_V_RC], temp, p_batt, env[E_AMBIENT_K], dt)
+    dis_limit, chg_limit = limits.discharge_limit_w, limits.charge_limit_w
+    soc_new, v_rc, temp_new, current, voltage, loss_batt, p_chem, feasible = battery_update(
+        bat, ocv, r_dis, r_chg, soc, x[S_V_RC], temp, p_batt, env[E_AMBIENT_K], dt, bat.rc_decay, bat.thermal_decay)
     loss_batt -= (rc_energy(bat, v_rc) - rc_energy(bat, x[S_V_RC])) / dt  # what C stored is not lost
     violation = p_batt > dis_limit + LIMIT_TOLERANCE_W or -p_batt > chg_limit + LIMIT_TOLERANCE_W
 
@@ -246,7 +282,7 @@ def plant_step(p, tables, x, books, cmd, env, dt, out):
     return fault
 
 
-@jit
+@jit_alloc
 def advance(p, tables, x, books, commands, env, steps_per_row, dt, outputs):
     """Run ``commands.shape[0]`` rows, each held for ``steps_per_row`` plant steps.
 
@@ -255,8 +291,9 @@ def advance(p, tables, x, books, commands, env, steps_per_row, dt, outputs):
     """
     out = np.empty(outputs.shape[1])
     for k in range(commands.shape[0]):
+        grade = road_grade(env[k, E_GRADE])
         for _ in range(steps_per_row):
-            if plant_step(p, tables, x, books, commands[k], env[k], dt, out):
+            if plant_step_on(p, tables, x, books, commands[k], env[k], grade, operating_limits(p, tables, x), dt, out):
                 outputs[k, :] = out
                 return k
         outputs[k, :] = out

@@ -51,10 +51,11 @@ def sliding_deflection_slip(b: float, c: float) -> float:
 
 
 @jit
-def axle_loads(p, mass_kg, grade_angle, accel):
-    """(each front tyre, whole rear axle) normal loads [N] with longitudinal load transfer."""
-    total = mass_kg * GRAVITY_M_S2 * np.cos(grade_angle)
-    transfer = mass_kg * (accel + GRAVITY_M_S2 * np.sin(grade_angle)) * p.cg_height_m / p.wheelbase_m
+def axle_loads(p, mass_kg, grade, accel):
+    """(each front tyre, whole rear axle) normal loads [N] with longitudinal load transfer
+    (``grade`` a :class:`~.road_load.Grade`)."""
+    total = mass_kg * GRAVITY_M_S2 * grade.cos
+    transfer = mass_kg * (accel + GRAVITY_M_S2 * grade.sin) * p.cg_height_m / p.wheelbase_m
     front = min(max(total * p.front_static_load_share - transfer, 0.0), total)
     return 0.5 * front, total - front
 

@@ -55,12 +55,12 @@ def power_loss(p, tables, omega, torque, v_dc):
 
 
 @jit
-def machine_step(p, tables, x, i0, torque_cmd, omega, v_dc, dt):
+def machine_step(p, tables, x, i0, torque_cmd, omega, v_dc, t_lim, dt):
     """Advance one machine one plant step; return (torque, electrical power, loss power).
 
-    ``x[i0:i0+STATE_SIZE]`` is the machine's state block.
+    ``x[i0:i0+STATE_SIZE]`` is the machine's state block; ``t_lim`` is :func:`torque_limit` at
+    ``omega`` and ``v_dc``.
     """
-    t_lim = torque_limit(p, tables, omega, v_dc)
     t_des = min(max(torque_cmd, -t_lim), t_lim)
     if p.model == MODEL_PMSM_DQ:
         torque, p_elec, p_copper = pmsm_step(p.pmsm, x, i0, t_des, omega, v_dc, dt)

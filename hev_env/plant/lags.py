@@ -13,6 +13,8 @@ import numpy as np
 
 from ._jit import jit
 
+SETTLED = 1e-200  # far below any physical quantity, far above the subnormal range (< 2.2e-308)
+
 
 class LagParams(NamedTuple):
     """x <- Phi x + Gamma u over one plant step (plain numbers: cheap to pass to compiled code)."""
@@ -71,6 +73,12 @@ def lag_step(lag, x, i, u):
     """Advance the lag whose two states are ``x[i], x[i+1]`` one step with input ``u``; return the output."""
     y = lag.phi00 * x[i] + lag.phi01 * x[i + 1] + lag.gamma0 * u
     yd = lag.phi10 * x[i] + lag.phi11 * x[i + 1] + lag.gamma1 * u
+    # a lag decaying to a zero input would pass through subnormal numbers, each operation on
+    # which costs ~100 cycles: what has settled below SETTLED is exactly zero
+    if abs(y) < SETTLED:
+        y = 0.0
+    if abs(yd) < SETTLED:
+        yd = 0.0
     x[i] = y
     x[i + 1] = yd
     return y

@@ -36,11 +36,13 @@ class Map(NamedTuple):
 
 
 class TableBuilder:
-    """Collects the tables of one plant into a flat array and hands out their offsets."""
+    """Collects the tables of one plant into a flat array and hands out their offsets. Equal axes
+    are stored once, so that curves over one axis can share a bracket (same ``Curve.x``)."""
 
     def __init__(self):
         self._chunks: list[np.ndarray] = []
         self._size = 0
+        self._axes: dict[bytes, int] = {}
 
     def add(self, values) -> int:
         arr = np.ascontiguousarray(np.asarray(values, dtype=np.float64).ravel())
@@ -49,20 +51,28 @@ class TableBuilder:
         self._size += arr.size
         return offset
 
+    def axis(self, x) -> tuple[int, int]:
+        """(offset, size) of an axis, stored once."""
+        arr = np.ascontiguousarray(np.asarray(x, dtype=np.float64).ravel())
+        key = arr.tobytes()
+        if key not in self._axes:
+            self._axes[key] = self.add(arr)
+        return self._axes[key], int(arr.size)
+
     def curve(self, x, y) -> Curve:
-        x = np.asarray(x, dtype=np.float64)
-        return Curve(self.add(x), self.add(y), int(x.size))
+        offset, n = self.axis(x)
+        return Curve(offset, self.add(y), n)
 
     def curve_on(self, axis: Curve, y) -> Curve:
         """A second curve over an axis that is already stored."""
-        return Curve(axis.x, self.add(y), axis.n)
+        return axis._replace(y=self.add(y))
 
     def map(self, x0, x1, z) -> Map:
-        x0 = np.asarray(x0, dtype=np.float64)
-        x1 = np.asarray(x1, dtype=np.float64)
         z = np.asarray(z, dtype=np.float64)
-        assert z.shape == (x0.size, x1.size)
-        return Map(self.add(x0), int(x0.size), self.add(x1), int(x1.size), self.add(z))
+        off0, n0 = self.axis(x0)
+        off1, n1 = self.axis(x1)
+        assert z.shape == (n0, n1)
+        return Map(off0, n0, off1, n1, self.add(z))
 
     def build(self) -> np.ndarray:
         return np.concatenate(self._chunks) if self._chunks else np.zeros(0)
@@ -88,17 +98,44 @@ def _bracket(tables, axis, n, x):
 
 
 @jit
-def interp1(tables, c, x):
-    """Linear interpolation of a curve, held constant beyond its ends."""
-    i, w = _bracket(tables, c.x, c.n, x)
+def bracket(tables, c, x):
+    """(i, w) of ``x`` on the axis of curve ``c``, for :func:`at`."""
+    return _bracket(tables, c.x, c.n, x)
+
+
+@jit
+def rebracket(tables, c, x, known, i, w):
+    """:func:`bracket` of ``x`` on ``c``'s axis, given its bracket (i, w) on curve ``known``'s:
+    the same when both curves are on one axis."""
+    if c.x == known.x:
+        return i, w
+    return bracket(tables, c, x)
+
+
+@jit
+def at(tables, c, i, w):
+    """Curve ``c`` at a :func:`bracket` (i, w) of its axis."""
     y0 = tables[c.y + i]
     return y0 + w * (tables[c.y + i + 1] - y0)
+
+
+@jit
+def interp1(tables, c, x):
+    """Linear interpolation of a curve, held constant beyond its ends."""
+    i, w = bracket(tables, c, x)
+    return at(tables, c, i, w)
 
 
 @jit
 def interp2(tables, m, x0, x1):
     """Bilinear interpolation of a map, held at the edges."""
     i, wi = _bracket(tables, m.x0, m.n0, x0)
+    return interp2_at(tables, m, i, wi, x1)
+
+
+@jit
+def interp2_at(tables, m, i, wi, x1):
+    """:func:`interp2` given the bracket (i, wi) of x0 on the first axis."""
     j, wj = _bracket(tables, m.x1, m.n1, x1)
     row = m.z + i * m.n1 + j
     v00 = tables[row]
@@ -106,3 +143,31 @@ def interp2(tables, m, x0, x1):
     v10 = tables[row + m.n1]
     v11 = tables[row + m.n1 + 1]
     return (1.0 - wi) * ((1.0 - wj) * v00 + wj * v01) + wi * ((1.0 - wj) * v10 + wj * v11)
+
+
+@jit
+def seek(axis, x, i):
+    """Index i with axis[i] <= x < axis[i+1] (clamped to 0 .. n-2), searched from a previous ``i``:
+    for an argument that moves a little each call (the time over a drive cycle) this is a compare
+    or two, where a bisection of a long axis costs a dozen mispredicted branches."""
+    last = axis.size - 2
+    i = min(max(i, 0), last)
+    while i < last and axis[i + 1] <= x:
+        i += 1
+    while i > 0 and axis[i] > x:
+        i -= 1
+    return i
+
+
+@jit
+def interp_at(axis, values, x, i):
+    """``np.interp(x, axis, values)`` with the bracket ``i`` from :func:`seek`: the same arithmetic
+    and end cases as numpy's, so the same result to the last bit, without its array allocations."""
+    if x < axis[0]:
+        return values[0]
+    if x >= axis[axis.size - 1]:
+        return values[axis.size - 1]
+    if x == axis[i]:
+        return values[i]
+    slope = (values[i + 1] - values[i]) / (axis[i + 1] - axis[i])
+    return slope * (x - axis[i]) + values[i]

@@ -14,7 +14,7 @@ import pandas as pd
 
 from ..params import LagConfig, MachineConfig, Vehicle, load_vehicle
 from . import layout as L
-from .battery import KELVIN, BatteryParams, open_circuit_voltage
+from .battery import KELVIN, BatteryParams, open_circuit_voltage, step_decays
 from .brakes import BrakeParams
 from .clutches import GeneratorBrakeParams
 from .core import advance, stored_mechanical_energy
@@ -128,7 +128,11 @@ def build_plant_params(vehicle: Vehicle, dt_s: float = DEFAULT_DT_S) -> tuple[Pl
         discharge_limit_vs_soc=discharge_limit_vs_soc,
         charge_limit_vs_soc=tb.curve_on(discharge_limit_vs_soc, bat.power_limit_vs_soc["charge_factor"]),
         limit_vs_temp=tb.curve(bat.power_limit_vs_temp.x + KELVIN, bat.power_limit_vs_temp.y),
+        rc_decay=0.0,  # set below, from the other parameters
+        thermal_decay=0.0,
     )
+    rc_decay, thermal_decay = step_decays(battery, dt_s)
+    battery = battery._replace(rc_decay=float(rc_decay), thermal_decay=float(thermal_decay))
     driveline = DrivelineParams(
         shaft_stiffness_nm_per_rad=vehicle.half_shafts.stiffness_nm_per_rad,
         shaft_damping_nm_s_per_rad=vehicle.half_shafts.damping_nm_s_per_rad,

@@ -11,6 +11,9 @@ small rolling coefficient of the surface (``mu_surface``, default 0). The forces
 two groups: the *Coulomb* group (rolling, b0), which is static friction at rest and never pushes
 a stopped car, and the *viscous* group (aero, b1, b2), which vanishes with V. Grade is a real
 force and can roll a car backwards.
+
+The grade enters as a :class:`Grade`, its angle's cosine and sine: a road's grade is constant
+for long stretches, so the compiled loops evaluate the trigonometry only when it changes.
 """
 
 from typing import NamedTuple
@@ -36,10 +39,22 @@ class RoadLoadParams(NamedTuple):
     b2_n_per_m2_s2: float
 
 
+class Grade(NamedTuple):
+    cos: float  # cos(grade angle)
+    sin: float
+
+
+@jit
+def road_grade(rise_over_run):
+    """The :class:`Grade` of a rise over run (0.05 = 5 %)."""
+    angle = np.arctan(rise_over_run)
+    return Grade(np.cos(angle), np.sin(angle))
+
+
 @jit
 def coulomb_force(p, speed, grade):
     """Magnitude of the rolling + b0 force (>= 0); it opposes motion or holds the car."""
-    f_roll = (GRAVITY_M_S2 * (p.rolling_coeff + p.surface_rolling_coeff) * p.mass_kg * np.cos(grade)
+    f_roll = (GRAVITY_M_S2 * (p.rolling_coeff + p.surface_rolling_coeff) * p.mass_kg * grade.cos
               * (p.rolling_speed_coeff_s_per_m * abs(speed) + p.rolling_constant))
     return max(f_roll + p.b0_n, 0.0)
 
@@ -57,4 +72,4 @@ def other_viscous_force(p, speed):
 
 @jit
 def grade_force(p, grade):
-    return GRAVITY_M_S2 * p.mass_kg * np.sin(grade)
+    return GRAVITY_M_S2 * p.mass_kg * grade.sin
