@@ -30,7 +30,7 @@ from .road_load import RoadLoadParams
 RPM = np.pi / 30.0  # rad/s per rpm
 
 #: Plant step chosen by the convergence study (README, scripts/convergence_study.py).
-DEFAULT_DT_S = 0.001
+DEFAULT_DT_S = 0.002
 MIN_DT_S = 1e-5
 MAX_DT_S = 0.005  # the explicit tyre and half-shaft modes lose stability near 7 ms
 

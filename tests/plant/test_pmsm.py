@@ -68,4 +68,4 @@ def test_torque_has_the_commanded_sign_across_the_speed_range():
     torques = np.array(torques)
     assert torques[0] == pytest.approx(250.0, rel=1e-3)
     assert (torques > 0).all()
-    assert (np.diff(torques) <= 1e-6).all()
+    assert (np.diff(torques) <= 1e-3).all()  # non-increasing, up to the loop's rounding

@@ -57,7 +57,7 @@ def test_car_rolls_back_on_a_grade_without_brakes(plant):
 def test_full_torque_launch_neither_chatters_nor_diverges(name):
     plant = Plant(name)
     big = 1e4  # the envelopes clip these to full torque
-    trace = plant.run({"mg2_torque_nm": big, "mg1_torque_nm": 0.0}, duration_s=6.0, sample_dt_s=0.001)
+    trace = plant.run({"mg2_torque_nm": big, "mg1_torque_nm": 0.0}, duration_s=6.0, sample_dt_s=plant.dt_s)
     assert np.isfinite(trace.to_numpy()).all()
     # full MG2 torque asks more than the battery's maximum power at speed: the bus limit scales it
     # back, and the energy books still close
@@ -154,7 +154,7 @@ def test_engine_torque_stops_at_fuel_cut(escape):
     on = {"fuel_on": 1.0, "engine_torque_nm": 120.0, "brake_torque_nm": 7000.0,
           "mg1_torque_nm": -120.0 / plant.params.planetary.a}
     plant.run(on, duration_s=1.0, sample_dt_s=0.01)
-    cut = plant.run({**on, "fuel_on": 0.0, "mg1_torque_nm": 0.0}, duration_s=0.05, sample_dt_s=0.001)
+    cut = plant.run({**on, "fuel_on": 0.0, "mg1_torque_nm": 0.0}, duration_s=0.05, sample_dt_s=plant.dt_s)
     assert (cut.engine_torque_nm <= 0.0).all()
     assert (cut.fuel_rate_kg_s == 0.0).all()
 
