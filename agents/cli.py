@@ -274,7 +274,7 @@ def build_parser() -> argparse.ArgumentParser:
     val.set_defaults(func=cmd_validate)
 
     ben = sub.add_parser("benchmark", help="fuel economy of supervisory controllers against the DP optimum")
-    ben.add_argument("--controllers", default="rule,ecms,dp", help="comma-separated (default rule,ecms,dp)")
+    ben.add_argument("--controllers", default="rule,ecms,dp,ppo", help="comma-separated (default rule,ecms,dp,ppo)")
     ben.add_argument("--cycles", default="ftp75,hwfet,stop_and_go", help="comma-separated names or files")
     which = ben.add_mutually_exclusive_group()
     which.add_argument("--vehicle", help="a shipped vehicle (default escape_hybrid_2005)")

@@ -38,7 +38,7 @@ class PowerSplitHEVEnv(gym.Env):
 
     The forward-facing plant of Syed et al. (IEEE TVT 2006) - engine, two electric machines,
     planetary gear set, battery, brakes, compliant driveline, tyres, road load - steps at its
-    fixed plant rate (1 ms by default). A driver model follows the cycle's target speed with the
+    fixed plant rate (2 ms by default). A driver model follows the cycle's target speed with the
     pedals; deterministic low-level control places the engine on its least-fuel operating line,
     holds its speed with MG1, gives the driver's wheel torque with MG2, blends regenerative and
     friction braking and protects the battery. The agent plays the supervisory controller: every
@@ -111,7 +111,7 @@ class PowerSplitHEVEnv(gym.Env):
     ## Arguments
 
     ``gymnasium.make("hev_env/PowerSplitHEV-v0", vehicle="escape_hybrid_2005", cycle="ftp75",
-    control_dt_s=1.0, dt_s=0.001, soc_initial=0.6, reward_weights=None, randomize=None,
+    control_dt_s=1.0, dt_s=0.002, soc_initial=0.6, reward_weights=None, randomize=None,
     training_cycles=("udds", "hwfet", "stop_and_go"), mu_road=1.0, ambient_temp_c=25.0,
     overrides=None, render_mode=None)``
 
