@@ -254,6 +254,20 @@ class Vehicle:
     control: ControlConfig = spec(Section(ControlConfig), default=ControlConfig())
     source: str = spec(Text(), default="")  # the file it came from (set by the loader)
 
+    @property
+    def equivalent_mass_kg(self) -> float:
+        """Test mass plus every inertia that turns with the wheels, at the wheel radius: the
+        four wheels, and MG2 with the ring side and (through the gear set, engine at rest) MG1."""
+        tr, wt = self.transmission, self.wheels
+        k_r = 1.0 / tr.motor_to_ring_ratio
+        b = k_r / tr.rho
+        j_mot_eff = (self.mg2.inertia_kg_m2 + tr.ring_side_inertia_kg_m2 * k_r**2
+                     + b**2 * (self.mg1.inertia_kg_m2 + tr.sun_inertia_kg_m2))
+        drive_ratio = 1.0 / (tr.motor_to_ring_ratio * tr.ring_to_axle_ratio)
+        r = wt.rolling_radius_m
+        return (self.vehicle.test_mass_kg + 2.0 * (wt.front_wheel_inertia_kg_m2 + wt.rear_wheel_inertia_kg_m2) / r**2
+                + j_mot_eff / (drive_ratio * r) ** 2)
+
 
 def vehicle_names() -> list[str]:
     """Names of the vehicle files shipped with the package."""

@@ -62,10 +62,7 @@ def build_control_params(vehicle: Vehicle, plant: Plant) -> tuple[ControlParams,
         gen_brake_fitted=vehicle.generator_brake.capacity_nm > 0.0,
         gen_brake_engage_slip_rad_s=vehicle.generator_brake.engage_max_slip_rpm * RPM,
     )
-    r = p.driveline.wheel_radius_m
-    dr = p.planetary.drive_ratio
-    m_eq = (p.translating_mass_kg + 2.0 * p.driveline.front_wheel_inertia_kg_m2 / r**2
-            + p.planetary.j_mot_eff / (dr * r) ** 2)
+    m_eq = vehicle.equivalent_mass_kg
     t_eng_peak = float(vehicle.engine.max_torque.y.max())
     d = vehicle.driver
     driver = DriverParams(

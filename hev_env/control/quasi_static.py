@@ -51,10 +51,7 @@ class QuasiStaticModel:
         self.b = self.k_r / self.rho
         self.drive_ratio = 1.0 / (tr.motor_to_ring_ratio * tr.ring_to_axle_ratio)
         self.r = wt.rolling_radius_m
-        body = v.vehicle
-        j_mot = v.mg2.inertia_kg_m2 + tr.ring_side_inertia_kg_m2 * self.k_r**2 + self.b**2 * (v.mg1.inertia_kg_m2 + tr.sun_inertia_kg_m2)
-        self.mass_eq = (body.test_mass_kg + (2 * wt.rear_wheel_inertia_kg_m2 + 2 * wt.front_wheel_inertia_kg_m2) / self.r**2
-                        + j_mot / (self.drive_ratio * self.r) ** 2)
+        self.mass_eq = v.equivalent_mass_kg
         self.line = optimal_operating_line(v.engine)
         self.lhv = v.engine.fuel_lhv_mj_per_kg * 1e6
         e = v.engine
