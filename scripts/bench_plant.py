@@ -1,6 +1,6 @@
 """Cost per plant step of the compiled hot loop, and where it goes.
 
-    python scripts/bench_plant.py [--vehicle escape_hybrid_2005] [--cycle ftp75] [--repeats 5]
+    python scripts/bench_plant.py [--vehicle escape_hybrid_2005] [--cycle ftp75] [--dt 0.001] [--repeats 5]
 
 (a) ``plant_step`` alone, on recorded states of a closed-loop run (the first ten plant steps of
     every control step, in order) with the actuator commands the low-level control gave there;
@@ -22,7 +22,7 @@ from hev_env import load_cycle, load_vehicle, simulate
 from hev_env.control import layout as CL
 from hev_env.control.driver import available_wheel_torque, driver_step
 from hev_env.control.loop import build_control_params, drive
-from hev_env.control.low_level import electrical_power, low_level_step
+from hev_env.control.low_level import controlled_plant, electrical_power, low_level_step
 from hev_env.control.supervisory import make_controller
 from hev_env.plant import layout as PL
 from hev_env.plant.battery import KELVIN, battery_update, electrical_state, max_discharge_power, power_limits
@@ -62,14 +62,14 @@ class Case:
     """One vehicle and cycle: the parameters, and the states of the first plant steps of every
     control step (consecutive states, so that branches predict as they do in the real loop)."""
 
-    def __init__(self, vehicle_name, cycle_name):
+    def __init__(self, vehicle_name, cycle_name, dt):
         self.vehicle = load_vehicle(vehicle_name)
         self.cycle = load_cycle(cycle_name)
         recorder = Recorder()
-        result = simulate(self.vehicle, self.cycle, recorder)
+        result = simulate(self.vehicle, self.cycle, recorder, dt_s=dt)
         self.commands = recorder.commands
         self.reference_metrics = result.metrics
-        self.plant = Plant(self.vehicle)
+        self.plant = Plant(self.vehicle, dt_s=dt)
         self.p = self.plant.params
         self.cp, self.tables, _ = build_control_params(self.vehicle, self.plant)
         self.dt = self.plant.dt_s
@@ -125,8 +125,8 @@ def _commands_at_states(p, cp, tables, xs, css, cycle_t, cycle_v, requests, gen_
         _, _, demand = driver_step(cp.driver, p, tables, css[i], target, ahead, x[PL.S_SPEED], road_grade(0.0),
                                    x[PL.S_V_TERM], dt)
         demands[i] = demand
-        low_level_step(cp.low_level, p, tables, x.copy(), css[i], operating_limits(p, tables, x), requests[i],
-                       gen_brakes[i], demand, x[PL.S_SPEED], dt, cmds[i])
+        low_level_step(cp.low_level, controlled_plant(p), tables, x.copy(), css[i], operating_limits(p, tables, x),
+                       requests[i], gen_brakes[i], demand, x[PL.S_SPEED], dt, cmds[i])
 
 
 @njit
@@ -164,8 +164,8 @@ def probe_driver_step(p, cp, tables, x, cs, cmd, env, cycle_t, cycle_v, request,
 @probe
 def probe_low_level_step(p, cp, tables, x, cs, cmd, env, cycle_t, cycle_v, request, gen_brake, demand, dt, out, books):
     limits = operating_limits(p, tables, x)
-    return float(low_level_step(cp.low_level, p, tables, x, cs, limits, request, gen_brake, demand, x[PL.S_SPEED], dt,
-                                out))
+    return float(low_level_step(cp.low_level, controlled_plant(p), tables, x, cs, limits, request, gen_brake, demand,
+                                x[PL.S_SPEED], dt, out))
 
 
 @probe
@@ -317,12 +317,12 @@ PROBES = {
     "  road_grade (trigonometry of a changed grade)": probe_road_grade,
     "  available_wheel_torque": probe_available_wheel_torque,
     "  road load at target": probe_road_load_driver,
-    "low_level_step": probe_low_level_step,
+    "low_level_step (with operating_limits)": probe_low_level_step,
     "  battery power_limits": probe_ll_battery_limits,
     "  torque_limit MG1 + MG2": probe_ll_torque_limits_x2,
     "  electrical_power MG1 + MG2": probe_ll_electrical_power_x2,
     "  operating line interp1": probe_ll_operating_line,
-    "plant_step": probe_plant_step,
+    "plant_step (with its limits and grade)": probe_plant_step,
     "  engine (next_mode, engine_step)": probe_engine,
     "  machine_step MG1 + MG2": probe_machines_x2,
     "  bus limit (electrical_state, limit_to_bus_power)": probe_bus_limit,
@@ -367,10 +367,11 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
     parser.add_argument("--cycle", default="ftp75")
+    parser.add_argument("--dt", type=float, default=0.001, help="plant step [s]")
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--parts", default="abc", help="which of (a), (b), (c) to run")
     args = parser.parse_args()
-    case = Case(args.vehicle, args.cycle)
+    case = Case(args.vehicle, args.cycle, args.dt)
     n_states = len(case.commands)
     plant_steps = case.steps * n_states
     print(f"{args.vehicle}, {args.cycle}: {n_states} control steps, {plant_steps} plant steps at {case.dt * 1e3:g} ms; "
@@ -383,7 +384,7 @@ def main():
         print(f"(a) plant_step alone:            {plant_time / (reps * case.xs.shape[0]) * 1e9:7.1f} ns/step")
     if "b" in args.parts:
         drive_time = median_time(case.replay, args.repeats)
-        sim_time = float(np.median([simulate(case.vehicle, case.cycle).metrics["wall_time_s"] for _ in range(args.repeats)]))
+        sim_time = float(np.median([simulate(case.vehicle, case.cycle, dt_s=case.dt).metrics["wall_time_s"] for _ in range(args.repeats)]))
         print(f"(b) drive loop (replayed):       {drive_time / plant_steps * 1e9:7.1f} ns/step   {drive_time:.3f} s")
         print(f"    simulate() wall_time_s:      {sim_time / plant_steps * 1e9:7.1f} ns/step   {sim_time:.3f} s")
     if "c" not in args.parts:

@@ -9,7 +9,7 @@ import numba
 import numpy as np
 
 from ..params import Vehicle
-from ..plant._jit import jit, jit_alloc
+from ..plant._jit import jit_alloc
 from ..plant.core import operating_limits, plant_step_on
 from ..plant.engine import ENGINE_ON
 from ..plant.layout import (
@@ -25,7 +25,7 @@ from .layout import (
     K_MODE_STEPS, K_OVERRIDE_STEPS, K_STEPS, R_ACCEL_PEDAL, R_BRAKE_PEDAL, R_DEMAND_POWER, R_FUEL_STEP,
     R_OVERRIDES, R_TARGET, R_WHEEL_DEMAND, ROW_SIZE,
 )
-from .low_level import LowLevelParams, low_level_step
+from .low_level import LowLevelParams, controlled_plant, low_level_step
 from .operating_line import OperatingLine, optimal_operating_line
 
 RPM = np.pi / 30.0
@@ -134,6 +134,7 @@ def drive_loop(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt
     target = target_next
     grade_value = interp_at(cycle_t, cycle_g, t, now)
     grade = road_grade(grade_value)
+    controlled = controlled_plant(p)
     for _ in range(steps):
         t = x[S_TIME]
         target = target_next  # looked up at this time at the end of the last step
@@ -147,8 +148,8 @@ def drive_loop(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, dt
         speed = x[S_SPEED]
         accel, brake, demand = driver_step(cp.driver, p, tables, cs, target, ahead, speed, grade, x[S_V_TERM], dt)
         limits = operating_limits(p, tables, x)
-        step_flags = low_level_step(cp.low_level, p, tables, x, cs, limits, power_request, gen_brake_request, demand,
-                                    speed, dt, cmd)
+        step_flags = low_level_step(cp.low_level, controlled, tables, x, cs, limits, power_request, gen_brake_request,
+                                    demand, speed, dt, cmd)
         flags |= step_flags
         if plant_step_on(p, tables, x, books, cmd, env, grade, limits, dt, out):
             row[:OUTPUT_SIZE] = out

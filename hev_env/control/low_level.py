@@ -18,13 +18,14 @@ Every time a protection changes the supervisory request, the step sets an overri
 from typing import NamedTuple
 
 from ..plant._jit import jit
-from ..plant.electric_machine import power_loss, torque_limit
-from ..plant.engine import ENGINE_ON, max_torque
+from ..plant.electric_machine import MachineParams, power_loss, torque_limit
+from ..plant.engine import ENGINE_ON, EngineParams, max_torque
 from ..plant.layout import (
     C_BRAKE_TORQUE, C_ENGINE_TORQUE, C_FUEL_ON, C_GEN_BRAKE, C_MG1_TORQUE, C_MG2_TORQUE,
-    S_BATT_TEMP, S_ENG_MODE, S_OMEGA_ENG, S_OMEGA_MOT, S_SOC, S_V_TERM,
+    S_ENG_MODE, S_OMEGA_ENG, S_OMEGA_MOT, S_SOC, S_V_TERM,
 )
 from ..plant.maps import Curve, interp1
+from ..plant.planetary import PlanetaryParams
 from .layout import (
     K_ENGINE_TARGET, K_ENGINE_TORQUE, K_FORCED_ON, K_GB_ENGAGED, K_GB_LOCKED, K_SPEED_INTEGRAL,
     OVERRIDE_CHARGE_LIMITED, OVERRIDE_DISCHARGE_LIMITED, OVERRIDE_ENGINE_FORCED_ON,
@@ -55,6 +56,24 @@ class LowLevelParams(NamedTuple):
     regen_full_speed_m_s: float
     gen_brake_fitted: bool
     gen_brake_engage_slip_rad_s: float
+
+
+class ControlledPlant(NamedTuple):
+    """The plant parameters the low-level control reads: a tuple smaller than the whole plant's,
+    as a call copies every number of its arguments."""
+
+    planetary: PlanetaryParams
+    engine: EngineParams
+    mg1: MachineParams
+    mg2: MachineParams
+    wheel_radius_m: float
+    accessory_power_w: float
+
+
+@jit
+def controlled_plant(p):
+    """The :class:`ControlledPlant` of the plant parameters ``p``."""
+    return ControlledPlant(p.planetary, p.engine, p.mg1, p.mg2, p.driveline.wheel_radius_m, p.battery.accessory_power_w)
 
 
 @jit
@@ -89,10 +108,9 @@ def achievable_engine_power(lp, p, tables, w_eng, w_mot, v_bus):
 
 @jit
 def low_level_step(lp, p, tables, x, cs, limits, power_request, gen_brake_request, wheel_demand, speed, dt, cmd):
-    """Write the actuator commands to ``cmd``; return the override flags of this step. ``limits``
-    are the plant's :func:`~hev_env.plant.core.operating_limits` at ``x``."""
+    """Write the actuator commands to ``cmd``; return the override flags of this step. ``p`` is the
+    :func:`controlled_plant`, ``limits`` the plant's :func:`~hev_env.plant.core.operating_limits` at ``x``."""
     pp = p.planetary
-    bat = p.battery
     flags = 0
     w_eng = x[S_OMEGA_ENG]
     w_mot = x[S_OMEGA_MOT]
@@ -110,7 +128,7 @@ def low_level_step(lp, p, tables, x, cs, limits, power_request, gen_brake_reques
         cs[K_FORCED_ON] = 0.0
     if cs[K_FORCED_ON] > 0.0:
         # the engine carries the drive and recharges the battery until the SOC is back above its floor
-        drive_power = max(wheel_demand * speed / p.driveline.wheel_radius_m, 0.0)
+        drive_power = max(wheel_demand * speed / p.wheel_radius_m, 0.0)
         forced = drive_power + lp.forced_charge_power_w
         if not want_on or power_request < forced:
             flags |= OVERRIDE_ENGINE_FORCED_ON
@@ -213,16 +231,16 @@ def low_level_step(lp, p, tables, x, cs, limits, power_request, gen_brake_reques
     # battery power protection
     p_gen = electrical_power(p.mg1, tables, t_gen, w_gen, v_bus)
     p_mot = electrical_power(p.mg2, tables, t_mot, w_mot, v_bus)
-    if p_gen + p_mot + bat.accessory_power_w > dis_limit and p_mot > 0.0:
-        t_mot = torque_for_power(p.mg2, tables, t_mot, w_mot, v_bus, max(dis_limit - p_gen - bat.accessory_power_w, 0.0))
+    if p_gen + p_mot + p.accessory_power_w > dis_limit and p_mot > 0.0:
+        t_mot = torque_for_power(p.mg2, tables, t_mot, w_mot, v_bus, max(dis_limit - p_gen - p.accessory_power_w, 0.0))
         flags |= OVERRIDE_DISCHARGE_LIMITED
-    elif p_gen + p_mot + bat.accessory_power_w < -chg_limit:
+    elif p_gen + p_mot + p.accessory_power_w < -chg_limit:
         if p_mot < 0.0:
-            t_mot = torque_for_power(p.mg2, tables, t_mot, w_mot, v_bus, min(-chg_limit - p_gen - bat.accessory_power_w, 0.0))
+            t_mot = torque_for_power(p.mg2, tables, t_mot, w_mot, v_bus, min(-chg_limit - p_gen - p.accessory_power_w, 0.0))
         p_mot = electrical_power(p.mg2, tables, t_mot, w_mot, v_bus)
-        if p_gen + p_mot + bat.accessory_power_w < -chg_limit and t_eng_cmd > 0.0:
+        if p_gen + p_mot + p.accessory_power_w < -chg_limit and t_eng_cmd > 0.0:
             # the engine charges faster than the battery accepts: ask it for less
-            excess = -chg_limit - (p_gen + p_mot + bat.accessory_power_w)
+            excess = -chg_limit - (p_gen + p_mot + p.accessory_power_w)
             t_eng_cmd = max(t_eng_cmd - excess / max(w_eng, lp.idle_speed_rad_s), 0.0)
         flags |= OVERRIDE_CHARGE_LIMITED
 

@@ -4,6 +4,15 @@ Every function that runs at the plant rate is decorated with :func:`jit`. With
 ``NUMBA_DISABLE_JIT=1`` numba returns the plain Python function, so the same code runs
 uncompiled for debugging and coverage.
 
+* :func:`jit` compiles without numba's reference counting of arrays: code at the plant rate never
+  allocates, and counting costs two atomic operations per array argument of every call (with
+  it, 40 % of a plant step went on them).
+* :func:`jit_alloc` keeps it, for the few loops that allocate their scratch arrays.
+* :func:`jit_inline` also inlines the function into its callers when numba compiles them, for the
+  subsystem functions called once per plant step: a call copies every number of its parameter
+  tuples (~160 for the whole plant's). Inlining the plant step itself, the driver or the small
+  table lookups called from everywhere made the code larger and slower instead (measured).
+
 Compiled code is cached on disk so that a new process starts in a second instead of
 recompiling. Numba's cache checks only the source file of each function, not the files of the
 functions it calls, so a change to (say) ``pmsm.py`` would leave a stale ``core.plant_step`` in
@@ -36,5 +45,6 @@ if "NUMBA_CACHE_DIR" not in os.environ:
     numba.config.CACHE_DIR = str(base / _source_hash())
 
 # error_model="numpy" lets 0/0 give NaN instead of raising, which the plant's own checks report.
-jit = njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
 jit_alloc = njit(cache=True, error_model="numpy", fastmath=False)
+jit = njit(cache=True, error_model="numpy", fastmath=False, _nrt=False)
+jit_inline = njit(cache=True, error_model="numpy", fastmath=False, _nrt=False, inline="always")

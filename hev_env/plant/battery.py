@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .maps import Curve, at, bracket, interp1, rebracket
 
 KELVIN = 273.15
@@ -60,7 +60,7 @@ def internal_resistance(p, tables, soc, temp_k, discharging):
     return interp1(tables, curve, soc) * resistance_temperature_factor(p, temp_k)
 
 
-@jit
+@jit_inline
 def power_limits(p, tables, soc, temp_k):
     """(discharge, charge) power limits [W], both >= 0, from SOC and temperature."""
     f_t = interp1(tables, p.limit_vs_temp, temp_k)
@@ -71,7 +71,7 @@ def power_limits(p, tables, soc, temp_k):
     return dis, chg
 
 
-@jit
+@jit_inline
 def electrical_state(p, tables, soc, temp_k):
     """(OCV, discharge resistance, charge resistance) at this SOC and temperature."""
     f_t = resistance_temperature_factor(p, temp_k)

@@ -16,7 +16,7 @@ degree of freedom and both locks give none, with no penalty spring and no chatte
 
 from typing import NamedTuple
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .lags import LagParams, lag_step
 from .maps import Curve, interp1
 
@@ -34,7 +34,7 @@ def generator_brake_capacity(p, tables, x, i_lag, engage_cmd, slip_speed):
     return max(engaged, 0.0) * p.capacity_nm * interp1(tables, p.friction_factor, abs(slip_speed))
 
 
-@jit
+@jit_inline
 def solve_clutches(pp, omega_eng_free, omega_mot_free, gb_capacity, dt):
     """Constrained end-of-step velocities.
 

@@ -18,11 +18,11 @@ from typing import NamedTuple
 
 import numpy as np
 
-from ._jit import jit, jit_alloc
+from ._jit import jit, jit_alloc, jit_inline
 from .battery import battery_update, electrical_state, max_discharge_power, power_limits, rc_energy
 from .brakes import brake_step
 from .clutches import generator_brake_capacity, solve_clutches
-from .driveline import axle_loads, coulomb_update, next_slip, tyre_force
+from .driveline import axle_loads, coulomb_update, front_wheel_step, next_slip
 from .electric_machine import limit_to_bus_power, machine_step, power_at_mean_speed, stored_energy, torque_limit
 from .engine import ENGINE_ON, engine_step, next_mode
 from .layout import (
@@ -43,6 +43,7 @@ from .layout import (
 )
 from .planetary import free_velocities, generator_speed, kinetic_energy
 from .road_load import aero_force, coulomb_force, grade_force, other_viscous_force, road_grade
+
 
 class OperatingLimits(NamedTuple):
     """What the machines and the battery can give at the state at the start of a step: the plant
@@ -87,14 +88,14 @@ def stored_mechanical_energy(p, x):
     return e
 
 
-@jit
+@jit_inline
 def operating_limits(p, tables, x):
     """The :class:`OperatingLimits` at the state ``x``."""
     v_bus = x[S_V_TERM]
     w_gen = generator_speed(p.planetary, x[S_OMEGA_ENG], x[S_OMEGA_MOT])
     dis_limit, chg_limit = power_limits(p.battery, tables, x[S_SOC], x[S_BATT_TEMP])
-    return OperatingLimits(torque_limit(p.mg1, tables, w_gen, v_bus), torque_limit(p.mg2, tables, x[S_OMEGA_MOT], v_bus),
-                           dis_limit, chg_limit)
+    return OperatingLimits(torque_limit(p.mg1, tables, w_gen, v_bus),
+                           torque_limit(p.mg2, tables, x[S_OMEGA_MOT], v_bus), dis_limit, chg_limit)
 
 
 @jit
@@ -154,20 +155,16 @@ def plant_step_on(p, tables, x, books, cmd, env, grade, limits, dt, out):
     w_eng_new, w_mot_new, gb_torque, owc_torque, gb_locked, owc_locked = solve_clutches(
         pp, we_free, wm_free, gb_capacity, dt)
 
-    # 3. tyres, front wheels, vehicle
+    # 3. tyres, front wheels, vehicle. Both wheels see the same shaft torque, brake and load: while
+    # their states are equal (on a straight road, always) the left one's numbers are the right one's.
     n_front, n_rear = axle_loads(dl, rl.mass_kg, grade, x[S_ACCEL])
-    vsx_r = w_r * r_w - v
-    vsx_l = w_l * r_w - v
-    f_r = tyre_force(dl, x[S_SLIP_R], vsx_r, v, mu_road, n_front)
-    if x[S_SLIP_L] == x[S_SLIP_R] and vsx_l == vsx_r:  # the sides run alike: the same force, without its trigonometry
-        f_l = f_r
+    alike = w_l == w_r and x[S_SLIP_L] == x[S_SLIP_R]
+    f_r, wr_free, w_r_new = front_wheel_step(dl, x[S_SLIP_R], w_r, v, mu_road, n_front, t_half, t_brake_front, dt)
+    if alike:
+        f_l, wl_free, w_l_new = f_r, wr_free, w_r_new
     else:
-        f_l = tyre_force(dl, x[S_SLIP_L], vsx_l, v, mu_road, n_front)
+        f_l, wl_free, w_l_new = front_wheel_step(dl, x[S_SLIP_L], w_l, v, mu_road, n_front, t_half, t_brake_front, dt)
     j_w = dl.front_wheel_inertia_kg_m2
-    wr_free = w_r + dt * (t_half - f_r * r_w) / j_w
-    wl_free = w_l + dt * (t_half - f_l * r_w) / j_w
-    w_r_new = coulomb_update(wr_free, dt * t_brake_front / j_w)
-    w_l_new = coulomb_update(wl_free, dt * t_brake_front / j_w)
 
     m = p.translating_mass_kg
     f_aero = aero_force(rl, v)
@@ -181,7 +178,7 @@ def plant_step_on(p, tables, x, books, cmd, env, grade, limits, dt, out):
     # 4. positions from the new velocities
     x[S_TWIST] += dt * (2.0 * pp.drive_ratio * w_mot_new - w_r_new - w_l_new)
     x[S_SLIP_R] = next_slip(dl, x[S_SLIP_R], w_r_new * r_w - v_new, v_new, dt)
-    x[S_SLIP_L] = next_slip(dl, x[S_SLIP_L], w_l_new * r_w - v_new, v_new, dt)
+    x[S_SLIP_L] = x[S_SLIP_R] if alike else next_slip(dl, x[S_SLIP_L], w_l_new * r_w - v_new, v_new, dt)
 
     # 5. DC bus and battery: the machines' power at the step's mean speed, as the mechanics saw it
     we_avg = 0.5 * (w_eng + w_eng_new)

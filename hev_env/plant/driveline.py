@@ -73,6 +73,17 @@ def tyre_force(p, slip, slip_velocity, speed, mu_road, normal_load):
 
 
 @jit
+def front_wheel_step(p, slip, omega, speed, mu_road, normal_load, t_half, t_brake, dt):
+    """One front wheel over a step, J_w domega/dt = T_half - T_brake - F r_w with the brake as
+    Coulomb friction; returns (tyre force, velocity before the brake, new velocity)."""
+    r_w = p.wheel_radius_m
+    j_w = p.front_wheel_inertia_kg_m2
+    force = tyre_force(p, slip, omega * r_w - speed, speed, mu_road, normal_load)
+    omega_free = omega + dt * (t_half - force * r_w) / j_w
+    return force, omega_free, coulomb_update(omega_free, dt * t_brake / j_w)
+
+
+@jit
 def next_slip(p, slip, slip_velocity, speed, dt):
     """sigma dk/dt + |V| k = V_sx, implicit in the decay term (stable at any speed).
 

@@ -11,7 +11,7 @@ Empirical model: ``T_m = lag(T_m_des)``, ``T_m_des`` limited to the torque envel
 
 from typing import NamedTuple
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .lags import LagParams, lag_step
 from .maps import Curve, Map, interp1, interp2
 from .pmsm import PmsmParams, magnetic_energy, pmsm_step
@@ -54,7 +54,7 @@ def power_loss(p, tables, omega, torque, v_dc):
     return base * ((1.0 - share) + share * v_dc / p.reference_voltage_v)
 
 
-@jit
+@jit_inline
 def machine_step(p, tables, x, i0, torque_cmd, omega, v_dc, t_lim, dt):
     """Advance one machine one plant step; return (torque, electrical power, loss power).
 
@@ -71,7 +71,7 @@ def machine_step(p, tables, x, i0, torque_cmd, omega, v_dc, t_lim, dt):
     return torque, torque * omega + loss, loss
 
 
-@jit
+@jit_inline
 def limit_to_bus_power(m1, m2, tables, t1, p1, t2, p2, omega1, omega2, v_dc, available):
     """Scale the motoring machines' torque so that the bus draws at most ``available`` [W].
 

@@ -9,7 +9,7 @@ brake torque settles on the (negative) loss curve. Three states: *off* (fuel cut
 
 from typing import NamedTuple
 
-from ._jit import jit
+from ._jit import jit, jit_inline
 from .lags import LagParams, lag_step
 from .maps import Curve, Map, interp1, interp2
 
@@ -67,7 +67,7 @@ def next_mode(p, mode, fuel_on, omega):
     return ENGINE_STARTING
 
 
-@jit
+@jit_inline
 def engine_step(p, tables, x, i_lag, mode, torque_cmd, omega):
     """Advance the torque lag one step; return (brake torque, fuel rate kg/s).
 

@@ -130,12 +130,6 @@ def interp1(tables, c, x):
 def interp2(tables, m, x0, x1):
     """Bilinear interpolation of a map, held at the edges."""
     i, wi = _bracket(tables, m.x0, m.n0, x0)
-    return interp2_at(tables, m, i, wi, x1)
-
-
-@jit
-def interp2_at(tables, m, i, wi, x1):
-    """:func:`interp2` given the bracket (i, wi) of x0 on the first axis."""
     j, wj = _bracket(tables, m.x1, m.n1, x1)
     row = m.z + i * m.n1 + j
     v00 = tables[row]

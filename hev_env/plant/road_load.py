@@ -40,6 +40,8 @@ class RoadLoadParams(NamedTuple):
 
 
 class Grade(NamedTuple):
+    """A road grade as the forces use it."""
+
     cos: float  # cos(grade angle)
     sin: float
 
