@@ -1,14 +1,28 @@
-"""Equivalent consumption minimisation strategy (ECMS) with an adaptive equivalence factor.
+"""Equivalent consumption minimisation strategy (ECMS) with an adaptive equivalence factor and
+start/stop hysteresis.
 
 Each control step, over a candidate set of engine power requests (engine off, then
 ``power_levels`` values up to the engine's peak, each in power-split and, where the generator
-brake allows it, in parallel mode), pick the one that minimises
+brake allows it, in parallel mode), the cost of each candidate is
 
-    fuel power + s * battery chemical power,    s = s0 + soc_gain * (target - soc)
+    fuel power + s * battery chemical power,
+    s = s0 + soc_gain * (target - soc) + soc_integral_gain * integral of (target - soc) dt
 
 evaluated on the vehicle's quasi-static maps (``hev_env.control.quasi_static``) for the speed and
-acceleration the driver is about to ask. The SOC-feedback term on ``s`` makes it charge-sustaining;
-the target is lowered at speed by the share of the kinetic energy braking will return.
+acceleration the driver is about to ask. The SOC feedback (proportional plus a slow, bounded
+integral that adapts s0 to the cycle) makes it charge-sustaining; it is kept weak on purpose,
+because the optimal equivalence factor is nearly constant along a cycle (the dynamic programme's
+choices on ftp75 / hwfet are consistent with s of about 2.7-2.9 throughout while its SOC wanders
+by +-0.08), so a stiff feedback only adds engine starts. The target is lowered at speed by the
+share of the kinetic energy braking will return.
+
+Engine on/off is decided with hysteresis, like a ski-rental problem: a start (or a stop, which
+means a restart later) costs fuel, so the controller keeps the current engine state until the
+other state's accumulated cost advantage (floored at zero) has paid for the switch:
+``start_penalty_g`` to start, ``stop_penalty_g`` to stop. A large advantage (a launch) switches at
+once; a marginal one never does. When the driver is braking the engine stops without waiting.
+Within the chosen state the candidate of least cost is taken. An engine-off candidate that is
+infeasible (power beyond the battery's limit) starts the engine at once, and vice versa.
 """
 
 from __future__ import annotations
@@ -30,12 +44,14 @@ from hev_env.schema import load, non_negative, number, positive
 class EcmsConfig:
     equivalence_factor: float = positive()
     soc_gain: float = non_negative()
+    soc_integral_gain: float = non_negative()
+    soc_integral_limit: float = non_negative()
     soc_target: float = number(0.0, 1.0)
     regen_reserve_efficiency: float = number(0.0, 1.0)
     power_levels: int = number(2, 200, integer=True)
     engine_min_power_w: float = non_negative()
     start_penalty_g: float = non_negative()
-    min_on_time_s: float = non_negative()
+    stop_penalty_g: float = non_negative()
 
 
 def load_ecms_config(source: str | Path | Mapping | None = None, overrides: Mapping[str, Any] | None = None) -> EcmsConfig:
@@ -64,12 +80,24 @@ class ECMS(SupervisoryController):
         self.parallel = np.concatenate([np.zeros(split.size, bool), np.ones(levels.size, bool)])
         if not self.model.has_gen_brake:
             self.power, self.parallel = split, np.zeros(split.size, bool)
+        self._on = self.power > 0
         bat = vehicle.battery
         ocv = float(np.interp(c.soc_target, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
         self._battery_j = bat.capacity_ah * 3600.0 * ocv
         self._mass = vehicle.vehicle.test_mass_kg
-        self._on_for = 0.0
+        self._g_to_j = 1e-3 * self.model.lhv
         self._engine_on = False
+        self._integral = 0.0  # the integral term of s
+        self._advantage_j = 0.0  # accumulated cost advantage of the other engine state
+
+    def equivalence(self, s: SupervisoryInput) -> float:
+        """The equivalence factor s for this step (advances the integral term)."""
+        c = self.config
+        target = c.soc_target - c.regen_reserve_efficiency * 0.5 * self._mass * s.speed_mps**2 / self._battery_j
+        error = target - s.soc
+        lim = c.soc_integral_limit
+        self._integral = float(np.clip(self._integral + c.soc_integral_gain * error * self.dt, -lim, lim))
+        return max(c.equivalence_factor + c.soc_gain * error + self._integral, 0.0)
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         c, m = self.config, self.model
@@ -77,19 +105,26 @@ class ECMS(SupervisoryController):
         speed = max(0.5 * (s.speed_mps + s.target_speed_next_mps), 0.0)
         ev = m.evaluate(speed, accel, s.grade, self.power, self.parallel, s.discharge_limit_w, s.charge_limit_w)
         _, chem = m.soc_rate(s.soc, ev.battery_power_w)
-        target = c.soc_target - c.regen_reserve_efficiency * 0.5 * self._mass * s.speed_mps**2 / self._battery_j
-        equivalence = max(c.equivalence_factor + c.soc_gain * (target - s.soc), 0.0)
-        cost = ev.fuel_kg_s * m.lhv + equivalence * chem
-        if not self._engine_on:
-            cost = cost + (self.power > 0) * c.start_penalty_g * 1e-3 * m.lhv / self.dt
-        elif self._on_for < c.min_on_time_s:
-            cost = np.where(self.power > 0, cost, np.inf)  # keep a freshly started engine running
-        cost = np.where(ev.feasible, cost, np.inf)
-        if not np.isfinite(cost).any():  # nothing meets every limit: ask for all the engine has
-            k = int(np.argmax(np.where(self.parallel, -1.0, self.power)))
+        cost = np.where(ev.feasible, ev.fuel_kg_s * m.lhv + self.equivalence(s) * chem, np.inf)
+        j_on, j_off = float(cost[self._on].min()), float(cost[~self._on].min())
+        if not (np.isfinite(j_on) or np.isfinite(j_off)):  # nothing meets every limit: ask for all the engine has
+            return self._command(int(np.argmax(np.where(self.parallel, -1.0, self.power))))
+        # hysteresis: switch once the other state's accumulated advantage pays for the switch
+        if self._engine_on:
+            self._advantage_j = max(self._advantage_j + (j_on - j_off) * self.dt, 0.0)
+            braking = m.axle_torque(speed, accel, s.grade) <= 0.0
+            switch = not np.isfinite(j_on) or (np.isfinite(j_off) and (
+                braking or self._advantage_j >= c.stop_penalty_g * self._g_to_j))
         else:
-            k = int(np.argmin(cost))
-        on = self.power[k] > 0
-        self._on_for = self._on_for + self.dt if (on and self._engine_on) else 0.0
-        self._engine_on = on
+            self._advantage_j = max(self._advantage_j + (j_off - j_on) * self.dt, 0.0)
+            switch = not np.isfinite(j_off) or (np.isfinite(j_on) and self._advantage_j >= c.start_penalty_g * self._g_to_j)
+        on = self._engine_on != switch
+        if switch:
+            self._advantage_j = 0.0
+        return self._command(int(np.argmin(np.where(self._on == on, cost, np.inf))))
+
+    def _command(self, k: int) -> SupervisoryCommand:
+        if self._engine_on != bool(self._on[k]):
+            self._advantage_j = 0.0
+        self._engine_on = bool(self._on[k])
         return SupervisoryCommand(float(self.power[k]), bool(self.parallel[k]))

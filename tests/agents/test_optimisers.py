@@ -8,8 +8,9 @@ import pytest
 import hev_env
 from agents.cli import main
 from agents.dp import DPGrid, DynamicProgramming, solve
-from agents.ecms import ECMS
+from agents.ecms import ECMS, load_ecms_config
 from hev_env.control.quasi_static import QuasiStaticModel
+from hev_env.errors import ConfigError
 
 SHORT = "stop_and_go"
 COARSE = DPGrid(soc_step=0.005, power_levels=10)
@@ -31,6 +32,29 @@ def test_ecms_is_charge_sustaining():
     m = hev_env.simulate("escape_hybrid_2005", SHORT, ECMS()).metrics
     assert abs(m["soc_final"] - m["soc_initial"]) <= 0.02
     assert m["speed_error_rms_mps"] < 0.3
+
+
+def test_ecms_beats_the_rule_on_a_short_cycle():
+    rule = hev_env.simulate("escape_hybrid_2005", SHORT, "rule").metrics
+    ecms = hev_env.simulate("escape_hybrid_2005", SHORT, "ecms").metrics
+    assert ecms["soc_corrected_l_per_100km"] < rule["soc_corrected_l_per_100km"]
+
+
+def test_ecms_start_stop_hysteresis_cuts_engine_starts():
+    """Without the start / stop thresholds the engine follows every flip of the instantaneous
+    cost and chatters; with them it starts about as often as the DP plan."""
+    ecms = hev_env.simulate("escape_hybrid_2005", SHORT, "ecms").metrics
+    bare = ECMS(load_ecms_config(overrides={"start_penalty_g": 0.0, "stop_penalty_g": 0.0}))
+    chatter = hev_env.simulate("escape_hybrid_2005", SHORT, bare).metrics
+    assert ecms["engine_starts"] <= 10
+    assert chatter["engine_starts"] > 3 * ecms["engine_starts"]
+
+
+def test_ecms_config_is_validated():
+    with pytest.raises(ConfigError, match="stop_penalty_g"):
+        load_ecms_config(overrides={"stop_penalty_g": -0.1})
+    with pytest.raises(ConfigError, match="soc_integral_gain"):
+        load_ecms_config(overrides={"soc_integral_gain": "fast"})
 
 
 def test_dp_plan_returns_to_its_initial_soc_and_is_fast():
