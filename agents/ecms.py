@@ -28,16 +28,15 @@ infeasible (power beyond the battery's limit) starts the engine at once, and vic
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-import yaml
 
+from agents.config import load_agent_config
 from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
 from hev_env.control.quasi_static import QuasiStaticModel
-from hev_env.schema import load, non_negative, number, positive
+from hev_env.schema import non_negative, number, positive
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -54,23 +53,23 @@ class EcmsConfig:
     stop_penalty_g: float = non_negative()
 
 
-def load_ecms_config(source: str | Path | Mapping | None = None, overrides: Mapping[str, Any] | None = None) -> EcmsConfig:
-    if source is None:
-        raw, name = yaml.safe_load(resources.files("agents").joinpath("ecms.yaml").read_text()), "ecms.yaml"
-    elif isinstance(source, Mapping):
-        raw, name = dict(source), "ecms config"
-    else:
-        raw, name = yaml.safe_load(Path(source).read_text()), str(source)
-    return load(EcmsConfig, {**raw, **(overrides or {})}, name)
+def load_ecms_config(source: str | Path | Mapping | None = None, overrides: Mapping[str, Any] | None = None,
+                     vehicle: str | None = None) -> EcmsConfig:
+    """The shipped ``ecms.yaml`` (or a file or mapping), with the entries under ``vehicles:`` for
+    ``vehicle`` applied, then ``overrides``."""
+    return load_agent_config(EcmsConfig, "ecms.yaml", source, overrides, vehicle)
 
 
 class ECMS(SupervisoryController):
     name = "ecms"
 
     def __init__(self, config: EcmsConfig | str | Path | Mapping | None = None):
+        self._source = config
         self.config = config if isinstance(config, EcmsConfig) else load_ecms_config(config)
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
+        if not isinstance(self._source, EcmsConfig):  # the vehicle's own entries, if the file has them
+            self.config = load_ecms_config(self._source, vehicle=vehicle.name)
         c = self.config
         self.dt = control_dt_s
         self.model = QuasiStaticModel(vehicle)

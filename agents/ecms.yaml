@@ -10,3 +10,6 @@ power_levels: 24             # engine power candidates between the minimum and t
 engine_min_power_w: 4000     # smallest engine power candidate (as the DP)
 start_penalty_g: 0.1         # EST start once engine-on's accumulated cost advantage reaches this fuel equivalent
 stop_penalty_g: 0.2          # EST stop once engine-off's accumulated advantage reaches this (braking: stop at once)
+vehicles:                    # per-vehicle entries, applied over the ones above
+  prius_2010:
+    equivalence_factor: 2.4  # EST: its more efficient engine makes battery energy cheaper; charge-sustaining on ftp75/hwfet/udds/stop_and_go within 0.015

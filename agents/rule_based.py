@@ -11,17 +11,16 @@ this file, or any mapping / YAML file with the same keys.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
 
 import numpy as np
-import yaml
 
+from agents.config import load_agent_config
 from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
 from hev_env.control.operating_line import optimal_operating_line
 from hev_env.plant.road_load import GRAVITY_M_S2
-from hev_env.schema import Choice, Section, load, non_negative, number, positive, spec
+from hev_env.schema import Choice, Section, non_negative, number, positive, spec
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -60,18 +59,7 @@ def load_rule_config(source: str | Path | Mapping | None = None, overrides: Mapp
                      vehicle: str | None = None) -> RuleConfig:
     """The rule's parameters: the shipped ``rule_based.yaml`` (or a file or mapping), with the
     entries under ``vehicles: {name: ...}`` for ``vehicle`` applied, then ``overrides``."""
-    if source is None:
-        text = resources.files("agents").joinpath("rule_based.yaml").read_text()
-        raw, name = yaml.safe_load(text), "rule_based.yaml"
-    elif isinstance(source, Mapping):
-        raw, name = dict(source), "rule config"
-    else:
-        raw, name = yaml.safe_load(Path(source).read_text()), str(source)
-    raw = dict(raw)
-    per_vehicle = raw.pop("vehicles", None) or {}
-    raw.update(per_vehicle.get(vehicle, {}) if vehicle else {})
-    raw.update(overrides or {})
-    return load(RuleConfig, raw, name)
+    return load_agent_config(RuleConfig, "rule_based.yaml", source, overrides, vehicle)
 
 
 class RuleBasedVSC(SupervisoryController):
