@@ -8,6 +8,9 @@ A run folder holds everything to reproduce and resume it:
                         atomically every checkpoint_freq steps, on Ctrl-C and at the end
     eval.csv            periodic evaluation on the held-out cycles (SOC-corrected mpg), also in tb/
     model.zip, vecnormalize.pkl   the final policy and its observation-normalisation statistics
+    best/               with ``validation_cycles``: the policy that did best on them so far
+                        (fewest cycles failed - terminated or not charge-sustaining - then the least
+                        mean SOC-corrected fuel), and selected.yaml saying when and how well
 """
 
 from __future__ import annotations
@@ -29,7 +32,9 @@ from hev_env.control import SupervisoryCommand, SupervisoryController, Superviso
 from hev_env.errors import ConfigError
 
 ALGOS = ("ppo", "sac", "td3")
-RUN_KEYS = {"policy", "normalize", "n_envs", "total_timesteps", "env_kwargs", "eval_cycles", "eval_freq", "checkpoint_freq"}
+RUN_KEYS = {"policy", "normalize", "n_envs", "total_timesteps", "env_kwargs", "eval_cycles", "validation_cycles",
+            "eval_freq", "checkpoint_freq"}
+CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the benchmark's criterion)
 
 
 def load_hyperparams(algo: str, config: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> dict:
@@ -45,6 +50,33 @@ def load_hyperparams(algo: str, config: str | Path | None = None, overrides: Map
     params = copy.deepcopy(raw[algo])
     params.update({k: v for k, v in (overrides or {}).items() if v is not None})
     return params
+
+
+SCHEDULED = ("learning_rate", "clip_range")
+
+
+def _schedule(key: str, value):
+    """rl-baselines3-zoo's ``lin_<value>``: a value falling linearly to zero over the run."""
+    if not (isinstance(value, str) and value.startswith("lin_")):
+        return value
+    try:
+        start = float(value[4:])
+    except ValueError:
+        start = float("nan")
+    if key not in SCHEDULED or not (np.isfinite(start) and start > 0):
+        raise ConfigError(f"{key}: {value!r} is not allowed: 'lin_<positive number>' works for {', '.join(SCHEDULED)}")
+    return LinearSchedule(start)
+
+
+class LinearSchedule:
+    """``start * progress_remaining`` (1 at the start of a run, 0 at its end): a named,
+    importable object in the saved model rather than an anonymous function."""
+
+    def __init__(self, start: float):
+        self.start = start
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.start * progress_remaining
 
 
 def _import_sb3():
@@ -106,7 +138,9 @@ def evaluate(model, normalizer, cycles, vehicle="escape_hybrid_2005", env_kwargs
     the training statistics, frozen)."""
     from hev_env.envs import PowerSplitHEVEnv
 
-    kwargs = {k: v for k, v in (env_kwargs or {}).items() if k in ("vehicle", "control_dt_s", "dt_s", "reward_weights")}
+    kwargs = {k: v for k, v in (env_kwargs or {}).items()
+              if k in ("vehicle", "control_dt_s", "dt_s", "reward_weights", "continuous", "power_levels",
+                       "engine_min_power_w")}
     results = {}
     for cycle in cycles:
         env = PowerSplitHEVEnv(cycle=cycle, **kwargs)
@@ -119,8 +153,16 @@ def evaluate(model, normalizer, cycles, vehicle="escape_hybrid_2005", env_kwargs
             done = term or trunc
         m = env.session.metrics()
         results[cycle] = {"soc_corrected_mpg": m["soc_corrected_mpg"], "delta_soc": m["soc_final"] - m["soc_initial"],
-                          "terminated": bool(term)}
+                          "soc_corrected_l_per_100km": m["soc_corrected_l_per_100km"], "terminated": bool(term)}
     return results
+
+
+def selection_score(results: dict) -> tuple[int, float]:
+    """How a run's policies are ranked on the validation cycles, best first: fewest cycles failed
+    (terminated, or not charge-sustaining), then the least mean SOC-corrected fuel."""
+    failed = sum(r["terminated"] or not abs(r["delta_soc"]) <= CHARGE_SUSTAINING_SOC for r in results.values())
+    fuel = float(np.mean([r["soc_corrected_l_per_100km"] for r in results.values()]))
+    return failed, fuel if np.isfinite(fuel) else float("inf")
 
 
 def train(algo: str, out: str | Path, config: str | Path | None = None, timesteps: int | None = None,
@@ -150,7 +192,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
 
     algo = params["algo"]
     cls = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo]
-    hyper = {k: v for k, v in params.items() if k not in RUN_KEYS | {"algo", "seed"}}
+    hyper = {k: _schedule(k, v) for k, v in params.items() if k not in RUN_KEYS | {"algo", "seed"}}
     venv = _vec_env(params, params["seed"])
     if resume:
         venv = VecNormalize.load(str(out / "checkpoint" / "vecnormalize.pkl"), venv) if params.get("normalize") else venv
@@ -161,7 +203,13 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
         model = cls(params.get("policy", "MlpPolicy"), venv, seed=params["seed"], verbose=0, **hyper)
     model.set_logger(configure(str(out / "tb"), ["csv", "tensorboard"] if _has_tensorboard() else ["csv"]))
     total = int(params["total_timesteps"])
-    eval_cycles = params.get("eval_cycles", [])
+    eval_cycles = list(params.get("eval_cycles", []))
+    validation = list(params.get("validation_cycles", []))
+    if set(validation) & set(eval_cycles):
+        raise ConfigError(f"validation_cycles {sorted(set(validation) & set(eval_cycles))} are also eval_cycles: the "
+                          "held-out cycles are only reported, so a policy chosen on them would be tested on its own choice")
+    best_file = out / "best" / "selected.yaml"
+    best = yaml.safe_load(best_file.read_text()) if (resume and best_file.exists()) else None
 
     class RunCallback(BaseCallback):
         def __init__(self):
@@ -185,14 +233,16 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
             if n >= self.next_checkpoint:
                 save_checkpoint(self.model, out)
                 self.next_checkpoint += params.get("checkpoint_freq", 20000)
-            if eval_cycles and n >= self.next_eval:
+            if (eval_cycles or validation) and n >= self.next_eval:
                 self.next_eval += params.get("eval_freq", 50000)
                 self._evaluate(n)
             return True
 
         def _evaluate(self, n):
+            nonlocal best
             env = self.model.get_env()
-            results = evaluate(self.model, env if hasattr(env, "obs_rms") else None, eval_cycles, env_kwargs=params.get("env_kwargs"))
+            results = evaluate(self.model, env if hasattr(env, "obs_rms") else None, eval_cycles + validation,
+                               env_kwargs=params.get("env_kwargs"))
             new = not (out / "eval.csv").exists()
             with open(out / "eval.csv", "a", newline="") as f:
                 writer = csv.writer(f)
@@ -201,6 +251,13 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
                 for cycle, r in results.items():
                     writer.writerow([n, cycle, f"{r['soc_corrected_mpg']:.3f}", f"{r['delta_soc']:.4f}", r["terminated"]])
                     self.logger.record(f"eval/{cycle}_soc_corrected_mpg", r["soc_corrected_mpg"])
+            if validation:  # keep the policy that does best on the validation cycles
+                failed, fuel = selection_score({c: results[c] for c in validation})
+                if best is None or (failed, fuel) < (best["failed"], best["soc_corrected_l_per_100km"]):
+                    best = {"timesteps": int(n), "failed": int(failed), "soc_corrected_l_per_100km": fuel,
+                            "validation_cycles": validation}
+                    save_checkpoint(self.model, out, folder="best")
+                    _atomic_save(lambda tmp: Path(tmp).write_text(yaml.safe_dump(best, sort_keys=False)), best_file)
 
         def _on_training_end(self):
             if self.bar is not None:
@@ -245,6 +302,12 @@ class SB3Controller(SupervisoryController):
             raise ConfigError(f"{model_path}: no such policy file")
         algo = algo or "ppo"
         self.model = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}[algo].load(str(model_path), device="cpu")
+        from hev_env.envs import observation as OBS
+
+        shape = tuple(self.model.observation_space.shape or ())
+        if shape != (OBS.SIZE,):
+            raise ConfigError(f"{model_path}: the policy was trained on {shape[0] if shape else 'no'} observations and this "
+                              f"hev_env gives {OBS.SIZE} ({', '.join(OBS.NAMES)}): retrain it with hev train")
         norm_path = model_path.parent / "vecnormalize.pkl"
         self.obs_rms = None
         if norm_path.exists():
@@ -254,12 +317,18 @@ class SB3Controller(SupervisoryController):
                 vn = pickle.load(f)
             self.obs_rms, self.clip_obs, self.epsilon = vn.obs_rms, vn.clip_obs, vn.epsilon
         self.name = f"{algo}:{path}"
+        # the action settings of the run: config.yaml beside the model, or in the run folder above best/
+        configs = [p / "config.yaml" for p in (model_path.parent, model_path.parent.parent) if (p / "config.yaml").exists()]
+        env_kwargs = (yaml.safe_load(configs[0].read_text()) or {}).get("env_kwargs", {}) if configs else {}
+        self._min_power_w = float(env_kwargs.get("engine_min_power_w", 0.0))
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
         from hev_env.control.operating_line import optimal_operating_line
+        from hev_env.envs.actions import ActionMap
 
         self._cycle = cycle
-        self._max_power_w = optimal_operating_line(vehicle.engine).max_power_w
+        self._actions = ActionMap.for_space(self.model.action_space, optimal_operating_line(vehicle.engine).max_power_w,
+                                            vehicle.generator_brake.capacity_nm > 0, self._min_power_w)
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         from hev_env.envs.observation import from_inputs
@@ -268,8 +337,7 @@ class SB3Controller(SupervisoryController):
         if self.obs_rms is not None:
             obs = np.clip((obs - self.obs_rms.mean) / np.sqrt(self.obs_rms.var + self.epsilon), -self.clip_obs, self.clip_obs)
         action, _ = self.model.predict(obs.astype(np.float32)[None, :], deterministic=True)
-        a = np.clip(action[0], -1.0, 1.0)
-        return SupervisoryCommand(max(float(a[0]), 0.0) * self._max_power_w, bool(a[1] > 0.0))
+        return SupervisoryCommand(*self._actions.command(action[0]))
 
 
 SHIPPED_POLICY = "policies/ppo_escape_hybrid_2005"

@@ -97,6 +97,10 @@ class DriveSession:
         self.rows = np.zeros((self.n_rows, CL.ROW_SIZE))
         self.requests = np.zeros(self.n_rows)
         self.k = 0
+        # the schedule on the control grid, looked up by index each step (one np.interp per episode)
+        grid = np.arange(self.n_rows + 2) * control_dt_s
+        self._target_on_grid = cycle.target_speed(grid)
+        self._grade_on_grid = np.interp(grid, cycle.time_s, cycle.grade)
 
     @property
     def done(self) -> bool:
@@ -112,16 +116,16 @@ class DriveSession:
 
     def inputs(self) -> SupervisoryInput:
         """What the supervisory controller sees before the next step."""
-        x, row, t = self.plant.state, self.last_row, self.time_s
+        x, row, k = self.plant.state, self.last_row, self.k
         dis, chg = power_limits(self.plant.params.battery, self.tables, x[PL.S_SOC], x[PL.S_BATT_TEMP])
         return SupervisoryInput(
-            time_s=t,
+            time_s=k * self.control_dt_s,
             speed_mps=float(x[PL.S_SPEED]),
-            target_speed_mps=float(self.cycle.target_speed(t)),
-            target_speed_next_mps=float(self.cycle.target_speed(t + self.control_dt_s)),
+            target_speed_mps=float(self._target_on_grid[k]),
+            target_speed_next_mps=float(self._target_on_grid[k + 1]),
             accel_mps2=float(x[PL.S_ACCEL]),
             demand_power_w=float(row[CL.R_DEMAND_POWER]) if row is not None else 0.0,
-            grade=float(np.interp(t, self.cycle.time_s, self.cycle.grade)),
+            grade=float(self._grade_on_grid[k]),
             soc=float(x[PL.S_SOC]),
             battery_temp_c=float(x[PL.S_BATT_TEMP] - KELVIN),
             discharge_limit_w=float(dis),

@@ -79,3 +79,31 @@ def test_user_parquet(tmp_path):
     path = tmp_path / "route.parquet"
     frame.to_parquet(path)
     assert load_cycle(path).distance_km == pytest.approx(0.002)
+
+
+def test_a_random_cycle_is_named_by_its_seed():
+    a, b = load_cycle("synthetic:7"), load_cycle("synthetic:7")
+    assert a.name == "synthetic_7" and np.array_equal(a.speed_mps, b.speed_mps)
+    assert not np.array_equal(a.speed_mps[:600], load_cycle("synthetic:8").speed_mps[:600])
+    for bad in ("synthetic:x", "synthetic:", "synthetic:-1"):
+        with pytest.raises(ConfigError, match="whole number"):
+            load_cycle(bad)
+
+
+def test_random_training_cycles_are_reproducible_and_mix_city_and_highway():
+    from hev_env.cycles.synthetic import SPECIFIC_POWER_W_PER_KG, synthetic_cycle
+
+    a, b = synthetic_cycle(np.random.default_rng(7)), synthetic_cycle(np.random.default_rng(7))
+    np.testing.assert_array_equal(a.speed_mps, b.speed_mps)
+    highway_share = []
+    for seed in range(12):
+        c = synthetic_cycle(np.random.default_rng(seed))
+        v, accel = c.speed_mps, np.diff(c.speed_mps)
+        assert 600 <= c.duration_s <= 1500 + 3000 and v[0] == 0.0 and v[-1] == 0.0
+        assert np.all(np.diff(c.time_s) == 1.0) and v.max() < 36.0
+        assert accel.max() <= 1.5 + 0.7 and accel.min() >= -1.5 - 0.7  # ramps, plus the wander's steps
+        ramp = (accel > 0.7) & (v[:-1] > 1.0)  # launches obey the specific-power bound
+        assert np.all(v[:-1][ramp] * accel[ramp] <= SPECIFIC_POWER_W_PER_KG + 1e-9)
+        highway_share.append(np.mean(v > 20.0))
+        assert np.mean((v > 0.5) & (v < 20.0)) > 0.1  # every draw has city driving
+    assert min(highway_share) < 0.4 and max(highway_share) > 0.6  # city-heavy and highway-heavy draws

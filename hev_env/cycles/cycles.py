@@ -9,6 +9,9 @@ Built in:
   (60 mph), so the driver holds the accelerator down, a 20 s hold at 26.82 m/s, then a target
   that falls at 3 m/s^2 to rest.
 
+``synthetic:SEED`` (e.g. ``synthetic:7``): one random cycle of city and highway trips from
+``hev_env.cycles.synthetic``, the same for the same seed (training environments draw fresh ones).
+
 User files: CSV or Parquet with the columns ``time_s``, ``speed_mps`` and optionally ``grade``
 (rise over run). Loading checks that time starts at 0 and increases, that speed is finite and
 non-negative, that |acceleration| stays below 10 m/s^2 and |grade| below 0.3.
@@ -174,6 +177,13 @@ def load_cycle(name_or_path: str | Path | Cycle) -> Cycle:
     text = str(name_or_path)
     if text in BUILT_IN:
         return BUILT_IN[text]()
+    if text.startswith("synthetic:"):  # a random training cycle, fixed by its seed
+        from .synthetic import synthetic_cycle
+
+        seed = text.split(":", 1)[1]
+        if not seed.isdigit():
+            raise ConfigError(f"cycle {text!r}: the seed after 'synthetic:' must be a whole number >= 0, e.g. synthetic:7")
+        return synthetic_cycle(np.random.default_rng(int(seed)), name=f"synthetic_{int(seed)}")
     path = Path(text)
     if path.suffix.lower() in (".csv", ".parquet", ".pq"):
         if not path.is_file():
@@ -187,4 +197,4 @@ def load_cycle(name_or_path: str | Path | Cycle) -> Cycle:
         return _from_frame(path.stem, frame, f"user cycle from {path.name}", text)
     close = difflib.get_close_matches(text, list(BUILT_IN), n=1)
     hint = f"; did you mean {close[0]!r}?" if close else ""
-    raise ConfigError(f"unknown cycle {text!r}{hint} (built-in: {', '.join(BUILT_IN)}; or a .csv/.parquet file)")
+    raise ConfigError(f"unknown cycle {text!r}{hint} (built-in: {', '.join(BUILT_IN)}; synthetic:SEED; or a .csv/.parquet file)")

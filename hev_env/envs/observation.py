@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 PREVIEW_S = (1.0, 2.0, 5.0, 10.0)  # target speed this far ahead
+_PREVIEW = np.array(PREVIEW_S)
 
 FEATURES = (
     ("speed", "m/s", -5.0, 45.0),
@@ -22,7 +23,6 @@ FEATURES = (
     ("engine_speed", "rpm", 0.0, 7000.0),
     ("gen_brake_locked", "0/1", 0.0, 1.0),
     ("grade", "rise/run", -0.3, 0.3),
-    ("progress", "fraction", 0.0, 1.0),
     ("discharge_limit", "kW", 0.0, 100.0),
     ("charge_limit", "kW", 0.0, 100.0),
 )
@@ -34,7 +34,8 @@ SIZE = len(FEATURES)
 
 def scale(physical: np.ndarray) -> np.ndarray:
     """Physical values (in FEATURES order and units) to the float32 observation in [-1, 1]."""
-    return np.clip(2.0 * (physical - _LOW) / (_HIGH - _LOW) - 1.0, -1.0, 1.0).astype(np.float32)
+    scaled = 2.0 * (physical - _LOW) / (_HIGH - _LOW) - 1.0
+    return np.minimum(np.maximum(scaled, -1.0), 1.0).astype(np.float32)  # (np.clip costs more on 16 values)
 
 
 def unscale(observation: np.ndarray) -> np.ndarray:
@@ -52,11 +53,11 @@ def table() -> str:
 def from_inputs(s, cycle) -> np.ndarray:
     """The observation of a :class:`~hev_env.control.SupervisoryInput` on a cycle: the one
     function both the environment and a trained policy used as a controller call."""
-    t = s.time_s
+    preview = np.interp(s.time_s + _PREVIEW, cycle.time_s, cycle.speed_mps)
     physical = np.array([
         s.speed_mps,
         s.target_speed_mps,
-        *(cycle.target_speed(t + p) for p in PREVIEW_S),
+        *preview,
         s.accel_mps2,
         s.demand_power_w * 1e-3,
         s.soc,
@@ -65,7 +66,6 @@ def from_inputs(s, cycle) -> np.ndarray:
         s.engine_speed_rad_s * 30.0 / np.pi,
         1.0 if s.gen_brake_locked else 0.0,
         s.grade,
-        min(t / cycle.duration_s, 1.0),
         s.discharge_limit_w * 1e-3,
         s.charge_limit_w * 1e-3,
     ])

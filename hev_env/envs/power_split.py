@@ -10,7 +10,9 @@ import numpy as np
 from gymnasium import spaces
 
 from ..control import layout as CL
+from ..control.operating_line import optimal_operating_line
 from ..cycles import Cycle, load_cycle
+from ..cycles.synthetic import synthetic_cycle
 from ..errors import ConfigError
 from ..params import Vehicle, load_vehicle
 from ..plant import layout as PL
@@ -18,9 +20,11 @@ from ..plant.battery import KELVIN
 from ..plant.plant import DEFAULT_DT_S
 from ..simulation import DriveSession, soc_correction_efficiency
 from . import observation as OBS
+from .actions import ActionMap
 from .reward import TERMS, RewardWeights, reward_terms
 
 TRAINING_CYCLES = ("udds", "hwfet", "stop_and_go")
+SYNTHETIC = "synthetic"  # a fresh random cycle each episode (hev_env.cycles.synthetic)
 RANDOMIZE_KEYS = {
     "soc_initial": "(low, high) initial SOC",
     "mass_fraction": "(low, high) relative change of the test mass, e.g. (-0.05, 0.1)",
@@ -48,12 +52,17 @@ class PowerSplitHEVEnv(gym.Env):
 
     ## Action Space
 
-    ``Box(-1, 1, (2,), float32)``:
+    ``Box(-1, 1, (2,), float32)`` (``continuous=True``, the default):
 
     | index | action | mapping |
     |---|---|---|
-    | 0 | engine power request | ``max(a0, 0) * P_max`` W, ``P_max`` the engine's peak power (99 kW on the Escape); ``a0 <= 0`` (and requests below the low-level threshold, 500 W) is engine off: EV |
+    | 0 | engine power request | ``P_min + a0 (P_max - P_min)`` W for ``a0 > 0``, ``P_max`` the engine's peak power (99 kW on the Escape), ``P_min`` = ``engine_min_power_w`` (0); ``a0 <= 0`` (and requests below the low-level threshold, 500 W) is engine off: EV |
     | 1 | generator brake | ``a1 > 0`` asks for parallel mode (engaged only near synchronous MG1 speed, with the engine on) |
+
+    ``Discrete(1 + 2 * power_levels)`` (``continuous=False``; ``1 + power_levels`` on a vehicle
+    without a generator brake): 0 is engine off, ``1 .. power_levels`` ask for engine powers evenly
+    from 4 kW to ``P_max`` in power-split mode, the rest the same powers in parallel mode: the
+    candidate set of ECMS and the DP (``hev_env.envs.actions``).
 
     Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
     from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
@@ -61,7 +70,7 @@ class PowerSplitHEVEnv(gym.Env):
 
     ## Observation Space
 
-    ``Box(-1, 1, (17,), float32)``: each physical value mapped linearly from its range to
+    ``Box(-1, 1, (16,), float32)``: each physical value mapped linearly from its range to
     [-1, 1] and clipped (``hev_env.envs.observation``; ``info`` carries the physical values):
 
     | index | observation | unit | physical range mapped to [-1, 1] |
@@ -77,9 +86,11 @@ class PowerSplitHEVEnv(gym.Env):
     | 11 | engine_speed | rpm | 0 .. 7000 |
     | 12 | gen_brake_locked | 0/1 | 0 .. 1 |
     | 13 | grade | rise/run | -0.3 .. 0.3 |
-    | 14 | progress through the cycle | fraction | 0 .. 1 |
-    | 15 | discharge_limit | kW | 0 .. 100 |
-    | 16 | charge_limit | kW | 0 .. 100 |
+    | 14 | discharge_limit | kW | 0 .. 100 |
+    | 15 | charge_limit | kW | 0 .. 100 |
+
+    There is deliberately no clock or progress through the cycle: a policy should act on the
+    state of the car and the road ahead, not learn where in one schedule it is.
 
     ## Rewards
 
@@ -89,11 +100,16 @@ class PowerSplitHEVEnv(gym.Env):
     | term | value | default weight |
     |---|---|---|
     | fuel | - w * fuel burnt in the step [g] | 1 |
-    | soc | - w * (soc - soc_target)^2 | 500 (soc_target 0.6) |
+    | battery | - w * fuel [g] equivalent to the battery chemical energy used in the step (the benchmark's SOC correction; charging earns it) | 1 |
+    | soc | - w * (soc - target)^2, the target ``soc_target`` (0.6) at rest, lowered at speed by ``regen_reserve`` (0.3) of the kinetic energy as SOC | 30 |
     | overrides | - w * protections that overrode the action | 0.1 |
     | speed_error | - w * (target - speed)^2 [(m/s)^2] | 0 |
     | engine_starts | - w * engine starts in the step | 0.5 |
-    | terminal_soc | at the end: - w * fuel [g] equivalent to the battery energy used over the episode | 1 |
+    | terminal_soc | at the end: - w * fuel [g] equivalent to the battery energy used over the episode | 0 |
+
+    With the defaults an episode's fuel and battery terms sum to minus its SOC-corrected fuel in
+    grams, what ``hev benchmark`` ranks by; the soc term is the feedback that keeps the battery
+    charge-sustaining.
 
     ## Starting State
 
@@ -113,14 +129,19 @@ class PowerSplitHEVEnv(gym.Env):
     ``gymnasium.make("hev_env/PowerSplitHEV-v0", vehicle="escape_hybrid_2005", cycle="ftp75",
     control_dt_s=1.0, dt_s=0.002, soc_initial=0.6, reward_weights=None, randomize=None,
     training_cycles=("udds", "hwfet", "stop_and_go"), mu_road=1.0, ambient_temp_c=25.0,
-    overrides=None, render_mode=None)``
+    overrides=None, continuous=True, power_levels=24, engine_min_power_w=0.0, render_mode=None)``
 
     * ``vehicle``: a shipped name, a YAML path or a ``Vehicle``; ``overrides`` dotted-key values.
-    * ``cycle``: a cycle name, a CSV/Parquet path, a ``Cycle``, or ``"random"`` to draw one of
-      ``training_cycles`` each episode. ``reset(options={"cycle": ..., "soc_initial": ...})``
+    * ``cycle``: a cycle name, a CSV/Parquet path, a ``Cycle``, ``"synthetic"`` for a fresh random
+      cycle of urban and highway trips each episode (``hev_env.cycles.synthetic``, drawn from
+      ``self.np_random``), or ``"random"`` to draw one of ``training_cycles`` (which may include
+      ``"synthetic"``) each episode. ``reset(options={"cycle": ..., "soc_initial": ...})``
       overrides both for one episode.
     * ``randomize``: a mapping of the keys ``soc_initial``, ``mass_fraction``, ``grade``,
       ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
+    * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
+      of ``power_levels`` engine powers per mode; ``engine_min_power_w``: the least power a
+      running engine is asked for under the Box space.
     * ``render_mode``: ``"rgb_array"`` returns a frame of the Fig. 12-style plot of the episode so
       far; ``"human"`` shows it in a window.
 
@@ -135,20 +156,24 @@ class PowerSplitHEVEnv(gym.Env):
                  control_dt_s: float = 1.0, dt_s: float = DEFAULT_DT_S, soc_initial: float = 0.6,
                  reward_weights: Mapping[str, float] | None = None, randomize: Mapping[str, Any] | None = None,
                  training_cycles=TRAINING_CYCLES, mu_road: float = 1.0, ambient_temp_c: float = 25.0,
-                 overrides: Mapping[str, Any] | None = None, render_mode: str | None = None):
+                 overrides: Mapping[str, Any] | None = None, continuous: bool = True, power_levels: int = 24,
+                 engine_min_power_w: float = 0.0, render_mode: str | None = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode = {render_mode!r} is not allowed: expected one of {self.metadata['render_modes']} or None")
         self.render_mode = render_mode
         self.vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
         self.random_cycle = isinstance(cycle, str) and cycle == "random"
-        self.training_cycles = [load_cycle(c) for c in training_cycles] if self.random_cycle else []
-        self.cycle = None if self.random_cycle else load_cycle(cycle)
+        self.training_cycles = [c if c == SYNTHETIC else load_cycle(c) for c in training_cycles] if self.random_cycle else []
+        self.cycle = cycle if cycle == SYNTHETIC else None if self.random_cycle else load_cycle(cycle)
         self.control_dt_s, self.dt_s = float(control_dt_s), float(dt_s)
         self.soc_initial = float(soc_initial)
         self.mu_road, self.ambient_temp_c = float(mu_road), float(ambient_temp_c)
         self.weights = RewardWeights.from_mapping(reward_weights)
         self.randomize = self._check_randomize(randomize)
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self.actions = ActionMap(optimal_operating_line(self.vehicle.engine).max_power_w,
+                                 self.vehicle.generator_brake.capacity_nm > 0, continuous, power_levels,
+                                 engine_min_power_w)
+        self.action_space = self.actions.space
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(OBS.SIZE,), dtype=np.float32)
         self.session: DriveSession | None = None
         self._figure = None
@@ -180,10 +205,12 @@ class PowerSplitHEVEnv(gym.Env):
 
     def _episode_cycle(self, options) -> Cycle:
         if "cycle" in options:
-            return load_cycle(options["cycle"])
-        if self.random_cycle:
-            return self.training_cycles[int(self.np_random.integers(len(self.training_cycles)))]
-        return self.cycle
+            cycle = options["cycle"]
+        elif self.random_cycle:
+            cycle = self.training_cycles[int(self.np_random.integers(len(self.training_cycles)))]
+        else:
+            cycle = self.cycle
+        return synthetic_cycle(self.np_random) if isinstance(cycle, str) and cycle == SYNTHETIC else load_cycle(cycle)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -206,10 +233,13 @@ class PowerSplitHEVEnv(gym.Env):
         self.session = DriveSession(vehicle, cycle, control_dt_s=self.control_dt_s, dt_s=self.dt_s, soc_initial=soc,
                                     mu_road=self.mu_road, ambient_temp_c=ambient)
         s = self.session
-        self._max_power_w = s.operating_line.max_power_w
         self._fuel_equivalent_g_per_j = 1e3 / (soc_correction_efficiency(s.operating_line, vehicle.engine.fuel_lhv_mj_per_kg * 1e6)
                                                * vehicle.engine.fuel_lhv_mj_per_kg * 1e6)
         self._starts = 0.0
+        self._battery_j = 0.0
+        bat = vehicle.battery  # kinetic energy as SOC: 0.5 m v^2 over the pack's energy content
+        ocv = float(np.interp(self.weights.soc_target, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
+        self._kinetic_soc_per_v2 = 0.5 * vehicle.vehicle.test_mass_kg / (bat.capacity_ah * 3600.0 * ocv)
         self._episode_vehicle = vehicle
         return self._observation(), self._info(None, {t: 0.0 for t in TERMS})
 
@@ -217,12 +247,7 @@ class PowerSplitHEVEnv(gym.Env):
     def step(self, action):
         if self.session is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
-        if a.shape != (2,) or not np.all(np.isfinite(a)):
-            raise ValueError(f"action = {action!r} is not allowed: expected 2 finite numbers in [-1, 1]")
-        a = np.clip(a, -1.0, 1.0)
-        power = max(a[0], 0.0) * self._max_power_w
-        gen_brake = bool(a[1] > 0.0)
+        power, gen_brake = self.actions.command(action)
 
         s = self.session
         failure = None
@@ -239,9 +264,13 @@ class PowerSplitHEVEnv(gym.Env):
 
         starts = s.control_state[CL.K_ENGINE_STARTS] - self._starts  # reward
         self._starts = s.control_state[CL.K_ENGINE_STARTS]
-        terminal = s.plant.books[PL.B_BATT_CHEM] * self._fuel_equivalent_g_per_j if (terminated or truncated) else None
-        terms = reward_terms(self.weights, row[CL.R_FUEL_STEP] * 1e3, soc, int(row[CL.R_OVERRIDES]),
-                             row[CL.R_TARGET] - row[PL.O_SPEED], int(starts), terminal)
+        battery_j = s.plant.books[PL.B_BATT_CHEM]  # chemical energy used so far, + discharging
+        battery_g = (battery_j - self._battery_j) * self._fuel_equivalent_g_per_j
+        self._battery_j = battery_j
+        terminal = battery_j * self._fuel_equivalent_g_per_j if (terminated or truncated) else None
+        speed = row[PL.O_SPEED]
+        terms = reward_terms(self.weights, row[CL.R_FUEL_STEP] * 1e3, battery_g, soc, self._kinetic_soc_per_v2 * speed * speed,
+                             int(row[CL.R_OVERRIDES]), row[CL.R_TARGET] - speed, int(starts), terminal)
         info = self._info(row, terms, power, gen_brake)
         if failure:
             info["failure"] = failure
@@ -283,10 +312,10 @@ class PowerSplitHEVEnv(gym.Env):
         """What a :class:`~hev_env.control.SupervisoryController` would see now."""
         return self.session.inputs()
 
-    def action_for(self, command) -> np.ndarray:
-        """The action that makes this environment serve a ``SupervisoryCommand``."""
-        a0 = min(max(command.engine_power_w / self._max_power_w, 0.0), 1.0) if command.engine_power_w > 0 else -1.0
-        return np.array([a0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)
+    def action_for(self, command) -> np.ndarray | int:
+        """The action that makes this environment serve a ``SupervisoryCommand`` (an index when
+        the action space is discrete)."""
+        return self.actions.action(command)
 
     # --- rendering ------------------------------------------------------------------------------
     def render(self):

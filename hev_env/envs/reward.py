@@ -1,15 +1,25 @@
 """The environment's reward: named terms, each a weight times a physical quantity of the step.
 
     fuel           - w_fuel * fuel burnt in the step [g]
-    soc            - w_soc * (soc - soc_target)^2 at the end of the step
+    battery        - w_battery * the fuel [g] that would put back the battery chemical energy used
+                   in the step (negative use, charging, earns it); the benchmark's SOC correction
+    soc            - w_soc * (soc - target)^2 at the end of the step, where the target is
+                   soc_target less the share regen_reserve of the car's kinetic energy (as SOC)
+                   that braking will return: at rest the target is soc_target, at speed lower
     overrides      - w_overrides * number of protections that overrode the action this step
     speed_error    - w_speed_error * (target - speed)^2 at the end of the step [(m/s)^2]
     engine_starts  - w_engine_starts * engine starts in the step
     terminal_soc   at the end of the cycle, - w_terminal_soc * the fuel [g] that would restore the
-                   battery energy used over the episode (negative use earns it back); the same
-                   SOC correction as the benchmark's
+                   battery energy used over the whole episode: the battery term given at once at
+                   the end instead of step by step (off by default; both on would count it twice)
 
-The sum is the reward; ``info["reward_terms"]`` carries every term.
+The sum is the reward; ``info["reward_terms"]`` carries every term. With the default weights the
+fuel and battery terms of an episode add up to minus its SOC-corrected fuel in grams, the
+benchmark's own measure, booked as it happens so that each decision sees its cost at once (a
+cost only at the end of a 30 min cycle is invisible through a discount of 0.99 per step). The
+small soc term is the feedback that keeps the battery charge-sustaining: like the SOC-feedback
+gain of an adaptive ECMS, it makes charge worth more when the SOC is low.
+
 """
 
 from __future__ import annotations
@@ -23,12 +33,14 @@ from ..errors import ConfigError
 @dataclass(frozen=True)
 class RewardWeights:
     fuel: float = 1.0  # per g: the episode reward is about minus the grams of fuel
-    soc: float = 500.0  # per unit SOC squared: 0.1 off target costs 5 g-equivalent per step
+    battery: float = 1.0  # per g-equivalent of battery chemical energy used
+    soc: float = 30.0  # per unit SOC squared: 0.05 off target costs 0.075 g-equivalent per step
     overrides: float = 0.1  # per protection that acted
     speed_error: float = 0.0  # tracking is the driver's job; raise it to penalise sluggish plans
     engine_starts: float = 0.5  # per start: about the fuel of a start, and wear
-    terminal_soc: float = 1.0  # per g-equivalent of battery energy used (at episode end)
-    soc_target: float = 0.6
+    terminal_soc: float = 0.0  # per g-equivalent of battery energy used over the episode (at its end)
+    soc_target: float = 0.6  # at rest
+    regen_reserve: float = 0.3  # share of the kinetic energy kept free at speed (as the rule and ECMS)
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, float] | None) -> "RewardWeights":
@@ -43,14 +55,18 @@ class RewardWeights:
         return replace(cls(), **{k: float(v) for k, v in values.items()})
 
 
-TERMS = ("fuel", "soc", "overrides", "speed_error", "engine_starts", "terminal_soc")
+TERMS = ("fuel", "battery", "soc", "overrides", "speed_error", "engine_starts", "terminal_soc")
 
 
-def reward_terms(w: RewardWeights, fuel_g: float, soc: float, overrides: int, speed_error: float, starts: int,
-                 terminal_fuel_g: float | None) -> dict[str, float]:
+def reward_terms(w: RewardWeights, fuel_g: float, battery_fuel_g: float, soc: float, kinetic_soc: float,
+                 overrides: int, speed_error: float, starts: int, terminal_fuel_g: float | None) -> dict[str, float]:
+    """The terms of one step; ``kinetic_soc`` is the car's kinetic energy over the battery's
+    energy content (the SOC it would take to store it)."""
+    target = w.soc_target - w.regen_reserve * kinetic_soc
     terms = {
         "fuel": -w.fuel * fuel_g,
-        "soc": -w.soc * (soc - w.soc_target) ** 2,
+        "battery": -w.battery * battery_fuel_g,
+        "soc": -w.soc * (soc - target) ** 2,
         "overrides": -w.overrides * bin(int(overrides)).count("1"),
         "speed_error": -w.speed_error * speed_error * speed_error,
         "engine_starts": -w.engine_starts * starts,

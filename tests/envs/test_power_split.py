@@ -36,19 +36,40 @@ def test_registered_on_import_and_made_by_both_ids():
     hev_env._register()  # idempotent
 
 
-def test_gymnasium_env_checker_passes_without_warnings():
+@pytest.mark.parametrize("continuous", [True, False])
+def test_gymnasium_env_checker_passes_without_warnings(continuous):
     from gymnasium.utils.env_checker import check_env
 
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        check_env(PowerSplitHEVEnv(cycle=SHORT), skip_render_check=True)
+        check_env(PowerSplitHEVEnv(cycle=SHORT, continuous=continuous), skip_render_check=True)
 
 
-def test_stable_baselines3_env_checker_passes_without_warnings():
+@pytest.mark.parametrize("continuous", [True, False])
+def test_stable_baselines3_env_checker_passes_without_warnings(continuous):
     sb3_check = pytest.importorskip("stable_baselines3.common.env_checker")
     with warnings.catch_warnings():
         warnings.simplefilter("error")
-        sb3_check.check_env(PowerSplitHEVEnv(cycle=SHORT), warn=True)
+        sb3_check.check_env(PowerSplitHEVEnv(cycle=SHORT, continuous=continuous), warn=True)
+
+
+def test_discrete_actions_are_engine_off_then_powers_in_split_then_parallel_mode():
+    env = PowerSplitHEVEnv(cycle=SHORT, continuous=False, power_levels=5)
+    assert env.action_space == gym.spaces.Discrete(11)  # the Escape has a generator brake
+    p_max = env.actions.max_power_w
+    assert env.actions.command(0) == (0.0, False)
+    assert env.actions.command(np.int64(5)) == (pytest.approx(p_max), False)
+    assert env.actions.command(np.array([6])) == (pytest.approx(4000.0), True)
+    for k in range(11):  # a command maps back to the action that gave it
+        assert env.action_for(hev_env.control.SupervisoryCommand(*env.actions.command(k))) == k
+    env.reset(seed=0)
+    for _ in range(10):  # into the first launch
+        _, _, _, _, info = env.step(3)
+    assert info["engine_power_request_w"] == pytest.approx(4000.0 + 2 * (p_max - 4000.0) / 4)
+    assert info["speed_mps"] > 0
+    for bad in (11, -1, 0.5, [1, 2]):
+        with pytest.raises(ValueError, match="integer 0 to 10"):
+            env.step(bad)
 
 
 def test_episode_length_is_the_cycle_over_the_control_step():
@@ -90,14 +111,24 @@ def test_reward_is_the_sum_of_its_terms_and_info_is_physical():
     assert phys[OBS.NAMES.index("speed")] == pytest.approx(info["speed_mps"], abs=1e-5)
 
 
-def test_terminal_soc_correction_at_the_end():
-    env = PowerSplitHEVEnv(cycle=SHORT)
+def test_fuel_and_battery_terms_add_up_to_the_soc_corrected_fuel():
+    """The episode's fuel + battery terms are minus the benchmark's SOC-corrected fuel [g], and
+    the sparse terminal_soc term books the same battery energy at once at the end."""
+    env = PowerSplitHEVEnv(cycle=SHORT, reward_weights={"terminal_soc": 1.0})
     env.reset(seed=0)
-    done = False
+    done, fuel, battery, step = False, 0.0, 0.0, 0
     while not done:
-        _, _, term, trunc, info = env.step(np.array([-1.0, -1.0], dtype=np.float32))  # EV: uses the battery
-        done = term or trunc
-    assert info["reward_terms"]["terminal_soc"] < 0.0
+        engine = 0.3 if (step // 10) % 2 else -1.0  # EV and charging in turn: the battery term takes both signs
+        _, _, term, trunc, info = env.step(np.array([engine, -1.0], dtype=np.float32))
+        fuel += info["reward_terms"]["fuel"]
+        battery += info["reward_terms"]["battery"]
+        done, step = term or trunc, step + 1
+    m = env.session.metrics()
+    lhv = env.session.vehicle.engine.fuel_lhv_mj_per_kg * 1e6
+    battery_fuel_g = m["battery_energy_used_kj"] * 1e3 / (m["soc_correction_efficiency"] * lhv) * 1e3
+    assert fuel == pytest.approx(-m["fuel_kg"] * 1e3, rel=1e-9)
+    assert battery == pytest.approx(-battery_fuel_g, rel=1e-6)
+    assert info["reward_terms"]["terminal_soc"] == pytest.approx(battery, rel=1e-9)
 
 
 def test_options_pick_the_cycle_and_soc():
@@ -135,16 +166,50 @@ def test_bad_arguments_are_named():
         PowerSplitHEVEnv(render_mode="ascii")
 
 
-def test_pickling_mid_episode_continues_identically():
-    env = PowerSplitHEVEnv(cycle=SHORT)
+@pytest.mark.parametrize("kwargs, act", [({"cycle": SHORT}, np.array([0.4, -1.0], dtype=np.float32)),
+                                         ({"cycle": "synthetic", "continuous": False}, 7)])
+def test_pickling_mid_episode_continues_identically(kwargs, act):
+    env = PowerSplitHEVEnv(**kwargs)
     env.reset(seed=5)
     for _ in range(10):
-        env.step(np.array([0.3, -1.0], dtype=np.float32))
+        env.step(act)
     clone = pickle.loads(pickle.dumps(env))
-    a = env.step(np.array([0.4, -1.0], dtype=np.float32))
-    b = clone.step(np.array([0.4, -1.0], dtype=np.float32))
+    a, b = env.step(act), clone.step(act)
     np.testing.assert_array_equal(a[0], b[0])
     assert a[1] == b[1]
+    np.testing.assert_array_equal(env.session.cycle.speed_mps, clone.session.cycle.speed_mps)
+
+
+def test_the_soc_target_is_lowered_at_speed_by_the_kinetic_energy_braking_returns():
+    from hev_env.envs.reward import RewardWeights, reward_terms
+
+    w = RewardWeights()
+    args = dict(fuel_g=0.0, overrides=0, speed_error=0.0, starts=0, terminal_fuel_g=None)
+    assert reward_terms(w, battery_fuel_g=0.0, soc=w.soc_target, kinetic_soc=0.0, **args)["soc"] == 0.0
+    at_speed = w.soc_target - w.regen_reserve * 0.08  # a kinetic energy of 0.08 of the pack
+    assert reward_terms(w, battery_fuel_g=0.0, soc=at_speed, kinetic_soc=0.08, **args)["soc"] == pytest.approx(0.0, abs=1e-15)
+    assert reward_terms(w, battery_fuel_g=0.0, soc=w.soc_target, kinetic_soc=0.08, **args)["soc"] == pytest.approx(
+        -w.soc * (w.regen_reserve * 0.08) ** 2)
+    assert reward_terms(w, battery_fuel_g=-2.0, soc=0.6, kinetic_soc=0.0, **args)["battery"] == 2.0  # charging earns
+
+    env = PowerSplitHEVEnv(cycle=SHORT)  # the env's kinetic SOC is the rule's and ECMS's: 0.5 m v^2 / (Ah 3600 OCV)
+    env.reset(seed=0)
+    v, bat = env.vehicle, env.vehicle.battery
+    ocv = np.interp(0.6, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y)
+    assert env._kinetic_soc_per_v2 == pytest.approx(0.5 * v.vehicle.test_mass_kg / (bat.capacity_ah * 3600 * ocv))
+
+
+def test_a_discrete_policy_maps_back_only_to_a_vehicle_it_fits():
+    from hev_env.envs.actions import ActionMap
+
+    space = PowerSplitHEVEnv(cycle=SHORT, continuous=False, power_levels=6).action_space
+    m = ActionMap.for_space(space, 99e3, has_gen_brake=True)
+    assert m.power_w.size == 13 and m.gen_brake.sum() == 6
+    with pytest.raises(ValueError, match="generator brake"):
+        ActionMap.for_space(gym.spaces.Discrete(12), 99e3, has_gen_brake=True)
+    for bad in (True, 1, 201, 2.5):
+        with pytest.raises(ValueError, match="power_levels"):
+            ActionMap(99e3, True, continuous=False, power_levels=bad)
 
 
 def test_rgb_array_render():
@@ -219,3 +284,27 @@ def test_the_rule_based_vsc_through_the_env_matches_simulate():
         done = term or trunc
     reference = hev_env.simulate("escape_hybrid_2005", SHORT, "rule").metrics["fuel_kg"] * 1e3
     assert fuel == pytest.approx(reference, rel=1e-3)
+
+
+def test_synthetic_cycles_are_fresh_each_episode_and_follow_the_seed():
+    env = PowerSplitHEVEnv(cycle="random", training_cycles=["synthetic"])
+    env.reset(seed=3)
+    first = env.session.cycle.speed_mps.copy()
+    env.reset()
+    assert not np.array_equal(env.session.cycle.speed_mps, first)
+    env.reset(seed=3)
+    np.testing.assert_array_equal(env.session.cycle.speed_mps, first)
+    _, info = PowerSplitHEVEnv(cycle="synthetic").reset(seed=3)
+    assert info["cycle"] == "synthetic"
+
+
+def test_a_floor_on_engine_power_keeps_a_running_engine_out_of_light_load():
+    env = PowerSplitHEVEnv(cycle=SHORT, engine_min_power_w=10000.0)
+    m = env.actions
+    assert m.command(np.array([0.0, -1.0])) == (0.0, False)  # off stays off
+    assert m.command(np.array([1e-9, -1.0]))[0] == pytest.approx(10000.0)
+    assert m.command(np.array([1.0, -1.0]))[0] == pytest.approx(m.max_power_w)
+    for power in (1500.0, 10000.0, 50000.0):  # a command maps to the nearest power the agent can ask
+        assert m.command(env.action_for(hev_env.control.SupervisoryCommand(power)))[0] == pytest.approx(max(power, 10000.0), abs=1.0)
+    with pytest.raises(ValueError, match="engine_min_power_w"):
+        PowerSplitHEVEnv(cycle=SHORT, engine_min_power_w=2e5)

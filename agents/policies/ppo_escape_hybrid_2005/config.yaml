@@ -2,8 +2,8 @@ policy: MlpPolicy
 n_steps: 1024
 batch_size: 256
 n_epochs: 10
-learning_rate: 0.0003
-gamma: 0.995
+learning_rate: lin_3.0e-4
+gamma: 0.99
 gae_lambda: 0.95
 clip_range: 0.2
 ent_coef: 0.0
@@ -11,14 +11,21 @@ policy_kwargs:
   net_arch:
   - 64
   - 64
+  log_std_init: -1.6
 normalize: true
 n_envs: 2
-total_timesteps: 600000
+total_timesteps: 1000000
 env_kwargs:
   cycle: random
   training_cycles:
   - udds
   - stop_and_go
+  - synthetic
+  - synthetic
+  reward_weights:
+    battery: 0.85
+    soc: 400.0
+    regen_reserve: 0.45
   randomize:
     soc_initial:
     - 0.5
@@ -32,7 +39,12 @@ env_kwargs:
 eval_cycles:
 - hwfet
 - ftp75
+validation_cycles:
+- synthetic:1001
+- synthetic:1002
+- synthetic:1003
+- synthetic:1004
 eval_freq: 50000
-checkpoint_freq: 20000
+checkpoint_freq: 50000
 algo: ppo
 seed: 0

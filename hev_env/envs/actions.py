@@ -1,0 +1,93 @@
+"""The environment's action: from the agent's numbers to a supervisory command, in one place.
+
+Two spaces (chosen with the environment's ``continuous`` argument, as Gymnasium's CarRacing):
+
+* continuous, ``Box(-1, 1, (2,))``: ``a0 > 0`` asks for ``P_min + a0 (P_max - P_min)`` of engine
+  power (``a0 <= 0``: engine off, EV), ``P_min`` the environment's ``engine_min_power_w`` (0 by
+  default; a floor keeps a running engine out of its inefficient light-load region, 27 % at 5 kW
+  on the Escape against 34 % at 10 kW and 36 % at 25 kW); ``a1 > 0`` asks for the generator brake
+  (parallel mode);
+* discrete, ``Discrete(1 + L)`` or ``Discrete(1 + 2 L)`` with the generator brake: index 0 is
+  engine off, 1..L are ``L`` engine powers from ``MIN_POWER_W`` to ``P_max`` in power-split mode,
+  L+1..2L the same powers in parallel mode - the candidate set of ECMS and the DP.
+
+A stochastic policy explores around its mean, and the engine-off threshold at ``a0 = 0`` makes
+the mean of a broad continuous policy a poor summary of what it does: the discrete space has no
+such threshold, and its most likely action is a fair deterministic policy.
+
+Both the environment and a trained policy run as a controller (``agents.sb3``) use
+:class:`ActionMap`, so the two cannot disagree.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from gymnasium import spaces
+
+from ..control import SupervisoryCommand
+from ..errors import ConfigError
+
+MIN_POWER_W = 4000.0  # the smallest engine power of the discrete set (as ECMS and the DP)
+
+
+class ActionMap:
+    def __init__(self, max_power_w: float, has_gen_brake: bool, continuous: bool = True, power_levels: int = 24,
+                 min_power_w: float = 0.0):
+        whole = isinstance(power_levels, (int, np.integer)) and not isinstance(power_levels, bool)
+        if not continuous and not (whole and 2 <= power_levels <= 200):
+            raise ConfigError(f"power_levels = {power_levels!r} is not allowed: expected a whole number 2 to 200")
+        self.max_power_w, self.continuous = float(max_power_w), bool(continuous)
+        self.min_power_w = float(min_power_w)
+        if not 0.0 <= self.min_power_w < self.max_power_w:
+            raise ConfigError(f"engine_min_power_w = {min_power_w!r} is not allowed: expected 0 <= it < the engine's "
+                             f"peak power {self.max_power_w:.0f} W")
+        if self.continuous:
+            self.space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+            return
+        levels = np.linspace(MIN_POWER_W, self.max_power_w, int(power_levels))
+        self.power_w = np.concatenate([[0.0], levels, levels if has_gen_brake else []])
+        self.gen_brake = np.concatenate([np.zeros(levels.size + 1, bool), np.ones(levels.size if has_gen_brake else 0, bool)])
+        self.space = spaces.Discrete(self.power_w.size)
+
+    @classmethod
+    def for_space(cls, space, max_power_w: float, has_gen_brake: bool, min_power_w: float = 0.0) -> "ActionMap":
+        """The map that produced ``space`` (a trained policy's action space; ``min_power_w`` from
+        the environment arguments it was trained with)."""
+        if isinstance(space, spaces.Discrete):
+            modes = 2 if has_gen_brake else 1
+            levels, rest = divmod(int(space.n) - 1, modes)
+            if rest or levels < 2:
+                raise ConfigError(f"a Discrete({space.n}) policy does not fit this vehicle, whose actions are engine off "
+                                 f"and {modes} mode(s) x power levels: was it trained on a vehicle "
+                                 f"{'without' if has_gen_brake else 'with'} a generator brake?")
+            return cls(max_power_w, has_gen_brake, continuous=False, power_levels=levels)
+        return cls(max_power_w, has_gen_brake, min_power_w=min_power_w)
+
+    def command(self, action) -> tuple[float, bool]:
+        """(engine power request [W], generator brake) of an action; ValueError if malformed."""
+        if self.continuous:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+            a0, a1 = (float(a[0]), float(a[1])) if a.shape == (2,) else (np.nan, np.nan)
+            if not (np.isfinite(a0) and np.isfinite(a1)):
+                raise ValueError(f"action = {action!r} is not allowed: expected 2 finite numbers in [-1, 1]")
+            if a0 <= 0.0:
+                return 0.0, a1 > 0.0
+            return self.min_power_w + min(a0, 1.0) * (self.max_power_w - self.min_power_w), a1 > 0.0
+        a = np.asarray(action).reshape(-1)
+        if a.size != 1 or not np.issubdtype(a.dtype, np.integer) or not 0 <= int(a[0]) < self.power_w.size:
+            raise ValueError(f"action = {action!r} is not allowed: expected an integer 0 to {self.power_w.size - 1}")
+        k = int(a[0])
+        return float(self.power_w[k]), bool(self.gen_brake[k])
+
+    def action(self, command: SupervisoryCommand) -> np.ndarray | int:
+        """The action nearest to a supervisory command (an array, or an index when discrete)."""
+        if self.continuous:
+            span = self.max_power_w - self.min_power_w
+            a0 = min(max((command.engine_power_w - self.min_power_w) / span, 1e-6), 1.0) if command.engine_power_w > 0 else -1.0
+            return np.array([a0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)
+        wanted = command.gen_brake and command.engine_power_w > 0 and self.gen_brake.any()
+        mode = self.gen_brake == wanted
+        if command.engine_power_w <= 0:
+            return 0
+        distance = np.where(mode & (self.power_w > 0), np.abs(self.power_w - command.engine_power_w), np.inf)
+        return int(np.argmin(distance))
