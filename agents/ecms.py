@@ -20,7 +20,8 @@ Engine on/off is decided with hysteresis, like a ski-rental problem: a start (or
 means a restart later) costs fuel, so the controller keeps the current engine state until the
 other state's accumulated cost advantage (floored at zero) has paid for the switch:
 ``start_penalty_g`` to start, ``stop_penalty_g`` to stop. A large advantage (a launch) switches at
-once; a marginal one never does. When the driver is braking the engine stops without waiting.
+once; a marginal one never does. When the axle asks for no positive torque (braking, coasting
+or at rest) the engine stops without waiting.
 Within the chosen state the candidate of least cost is taken. An engine-off candidate that is
 infeasible (power beyond the battery's limit) starts the engine at once, and vice versa.
 """

@@ -1,6 +1,6 @@
 # Equivalent consumption minimisation strategy (agents/ecms.py). EST values, tuned for
 # charge-sustaining operation on ftp75 / hwfet / stop_and_go (escape_hybrid_2005).
-equivalence_factor: 2.65     # EST s0: J of fuel per J of battery chemical energy; the DP's choices imply about 2.7-2.9
+equivalence_factor: 2.65     # EST s0: J of fuel per J of battery chemical energy; the DP's choices imply about 2.7-2.9 (a study not in the repository)
 soc_gain: 5.0                # EST s += soc_gain (target - soc): weak proportional SOC feedback (stiffer adds starts)
 soc_integral_gain: 0.003     # EST s += soc_integral_gain * integral (target - soc) dt [1/s]: adapts s0 to the cycle
 soc_integral_limit: 0.5      # EST bound on the integral term of s (anti-windup)

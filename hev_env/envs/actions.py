@@ -13,7 +13,7 @@ Two spaces (chosen with the environment's ``continuous`` argument, as Gymnasium'
 
 A stochastic policy explores around its mean, and the engine-off threshold at ``a0 = 0`` makes
 the mean of a broad continuous policy a poor summary of what it does: the discrete space has no
-such threshold, and its most likely action is a fair deterministic policy.
+such threshold (a full training run on it has not been measured here).
 
 Both the environment and a trained policy run as a controller (``agents.sb3``) use
 :class:`ActionMap`, so the two cannot disagree.

@@ -40,7 +40,7 @@ class RewardWeights:
     engine_starts: float = 0.5  # per start: about the fuel of a start, and wear
     terminal_soc: float = 0.0  # per g-equivalent of battery energy used over the episode (at its end)
     soc_target: float = 0.6  # at rest
-    regen_reserve: float = 0.3  # share of the kinetic energy kept free at speed (as the rule and ECMS)
+    regen_reserve: float = 0.3  # share of the kinetic energy kept free at speed (as ECMS; the rule uses 0.6): a tuned reserve
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, float] | None) -> "RewardWeights":
