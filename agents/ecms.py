@@ -20,8 +20,8 @@ Engine on/off is decided with hysteresis, like a ski-rental problem: a start (or
 means a restart later) costs fuel, so the controller keeps the current engine state until the
 other state's accumulated cost advantage (floored at zero) has paid for the switch:
 ``start_penalty_g`` to start, ``stop_penalty_g`` to stop. A large advantage (a launch) switches at
-once; a marginal one never does. When the axle asks for no positive torque (braking, coasting
-or at rest) the engine stops without waiting.
+once; a marginal one never does. When the axle asks for negative torque (braking, or coasting
+faster than the road load slows the car) the engine stops without waiting.
 Within the chosen state the candidate of least cost is taken. An engine-off candidate that is
 infeasible (power beyond the battery's limit) starts the engine at once, and vice versa.
 """
@@ -112,7 +112,7 @@ class ECMS(SupervisoryController):
         # hysteresis: switch once the other state's accumulated advantage pays for the switch
         if self._engine_on:
             self._advantage_j = max(self._advantage_j + (j_on - j_off) * self.dt, 0.0)
-            braking = m.axle_torque(speed, accel, s.grade) <= 0.0
+            braking = m.axle_torque(speed, accel, s.grade) < 0.0  # (not at rest: a low SOC may want it charging there)
             switch = not np.isfinite(j_on) or (np.isfinite(j_off) and (
                 braking or self._advantage_j >= c.stop_penalty_g * self._g_to_j))
         else:

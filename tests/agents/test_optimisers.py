@@ -84,3 +84,11 @@ def test_benchmark_json(capsys):
 def test_benchmark_unknown_controller_is_status_2(capsys):
     assert main(["benchmark", "--controllers", "rule,ecsm", "--cycles", SHORT]) == 2
     assert "did you mean 'ecms'" in capsys.readouterr().err
+
+
+def test_ecms_does_not_chatter_at_rest_when_the_battery_is_low():
+    """At a low SOC charging at standstill can be the cheapest choice: a running engine is not
+    stopped just because the car stands (it was: 9 starts from SOC 0.42, against 6 now)."""
+    low = hev_env.simulate("escape_hybrid_2005", SHORT, "ecms", soc_initial=0.42).metrics
+    assert low["engine_starts"] <= 7
+    assert low["soc_final"] > 0.42
