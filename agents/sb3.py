@@ -157,6 +157,16 @@ def evaluate(model, normalizer, cycles, vehicle="escape_hybrid_2005", env_kwargs
     return results
 
 
+def _check_cycles(params: dict) -> tuple[list, list]:
+    """(eval_cycles, validation_cycles) of a run, refused if they overlap."""
+    eval_cycles = list(params.get("eval_cycles", []))
+    validation = list(params.get("validation_cycles", []))
+    if set(validation) & set(eval_cycles):
+        raise ConfigError(f"validation_cycles {sorted(set(validation) & set(eval_cycles))} are also eval_cycles: the "
+                          "held-out cycles are only reported, so a policy chosen on them would be tested on its own choice")
+    return eval_cycles, validation
+
+
 def selection_score(results: dict) -> tuple[int, float]:
     """How a run's policies are ranked on the validation cycles, best first: fewest cycles failed
     (terminated, or not charge-sustaining), then the least mean SOC-corrected fuel."""
@@ -185,6 +195,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
             raise ConfigError(f"{out}: a run is already there; use --resume to continue it or choose another --out")
         params = load_hyperparams(algo, config, {"total_timesteps": timesteps, "n_envs": n_envs})
         params["algo"], params["seed"] = algo, seed
+        _check_cycles(params)
         out.mkdir(parents=True, exist_ok=True)
         _atomic_save(lambda tmp: Path(tmp).write_text(yaml.safe_dump(params, sort_keys=False)), out / "config.yaml")
     with open(out / "command.txt", "a") as f:
@@ -203,11 +214,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
         model = cls(params.get("policy", "MlpPolicy"), venv, seed=params["seed"], verbose=0, **hyper)
     model.set_logger(configure(str(out / "tb"), ["csv", "tensorboard"] if _has_tensorboard() else ["csv"]))
     total = int(params["total_timesteps"])
-    eval_cycles = list(params.get("eval_cycles", []))
-    validation = list(params.get("validation_cycles", []))
-    if set(validation) & set(eval_cycles):
-        raise ConfigError(f"validation_cycles {sorted(set(validation) & set(eval_cycles))} are also eval_cycles: the "
-                          "held-out cycles are only reported, so a policy chosen on them would be tested on its own choice")
+    eval_cycles, validation = _check_cycles(params)
     best_file = out / "best" / "selected.yaml"
     best = yaml.safe_load(best_file.read_text()) if (resume and best_file.exists()) else None
 
@@ -273,6 +280,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
         raise
     finally:
         venv.close()
+        model.logger.close()  # the CSV and TensorBoard writers hold their files open
     save_checkpoint(model, out)
     _atomic_save(lambda tmp: shutil.copyfile(out / "checkpoint" / "model.zip", tmp), out / "model.zip")
     if (out / "checkpoint" / "vecnormalize.pkl").exists():
