@@ -3,7 +3,6 @@
 The fuel-economy figures are the unadjusted values implied by the EPA labels
 (../shared/reference/vehicles.md §E); the calibration is in the README."""
 
-import numpy as np
 import pytest
 
 from hev_env.control import SupervisoryCommand, SupervisoryController

@@ -9,7 +9,7 @@ import pytest
 
 from agents.cli import main
 from hev_env import ConfigError, simulate
-from hev_env.validation import estimate_delay, load_trace, statistics, validate
+from hev_env.validation import load_trace, statistics, validate
 
 
 @pytest.fixture(scope="module")

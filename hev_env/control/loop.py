@@ -23,7 +23,7 @@ from .driver import DriverParams, driver_step
 from .layout import (
     K_ENGINE_ON_STEPS, K_ENGINE_STARTS, K_ENGINE_TORQUE, K_ENGINE_WAS_ON, K_ERR_MAX, K_ERR_SQ_SUM, K_GB_LOCKED,
     K_MODE_STEPS, K_OVERRIDE_STEPS, K_STEPS, R_ACCEL_PEDAL, R_BRAKE_PEDAL, R_DEMAND_POWER, R_FUEL_STEP,
-    R_OVERRIDES, R_TARGET, R_WHEEL_DEMAND, ROW_SIZE,
+    R_OVERRIDES, R_TARGET, R_WHEEL_DEMAND,
 )
 from .low_level import LowLevelParams, controlled_plant, low_level_step
 from .operating_line import OperatingLine, optimal_operating_line

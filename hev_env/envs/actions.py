@@ -40,7 +40,7 @@ class ActionMap:
         self.min_power_w = float(min_power_w)
         if not 0.0 <= self.min_power_w < self.max_power_w:
             raise ConfigError(f"engine_min_power_w = {min_power_w!r} is not allowed: expected 0 <= it < the engine's "
-                             f"peak power {self.max_power_w:.0f} W")
+                              f"peak power {self.max_power_w:.0f} W")
         if self.continuous:
             self.space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
             return
@@ -58,8 +58,8 @@ class ActionMap:
             levels, rest = divmod(int(space.n) - 1, modes)
             if rest or levels < 2:
                 raise ConfigError(f"a Discrete({space.n}) policy does not fit this vehicle, whose actions are engine off "
-                                 f"and {modes} mode(s) x power levels: was it trained on a vehicle "
-                                 f"{'without' if has_gen_brake else 'with'} a generator brake?")
+                                  f"and {modes} mode(s) x power levels: was it trained on a vehicle "
+                                  f"{'without' if has_gen_brake else 'with'} a generator brake?")
             return cls(max_power_w, has_gen_brake, continuous=False, power_levels=levels)
         return cls(max_power_w, has_gen_brake, min_power_w=min_power_w)
 

@@ -3,7 +3,6 @@
 import numpy as np
 import pytest
 
-from hev_env import Plant
 from hev_env.plant.battery import battery_step, current_from_power, electrical_state
 
 

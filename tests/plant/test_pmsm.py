@@ -56,7 +56,6 @@ def test_torque_has_the_commanded_sign_across_the_speed_range():
     """250 N m asked on a 290 V bus: delivered in full at low speed, then falling with speed as
     the voltage limits it - never reversed."""
     from hev_env import Plant
-    from hev_env.plant import layout as L
 
     q = Plant("escape_hybrid_2005", overrides={"mg2.model": "pmsm_dq"}).params.mg2.pmsm
     torques = []
