@@ -26,3 +26,21 @@ def load_agent_config(cls, shipped: str, source: str | Path | Mapping | None = N
     raw.update(per_vehicle.get(vehicle, {}) if vehicle else {})
     raw.update(overrides or {})
     return load(cls, raw, name)
+
+
+class Configured:
+    """Mixin for a controller whose parameters are a ``config_class`` dataclass loaded from the
+    shipped YAML ``shipped`` (or a file or mapping): given a dataclass, it is used as it is;
+    otherwise it is loaded again at each reset with the driven vehicle's entries."""
+
+    config_class: type
+    shipped: str
+
+    def __init__(self, config=None):
+        self._source = config
+        self.config = config if isinstance(config, self.config_class) else load_agent_config(
+            self.config_class, self.shipped, config)
+
+    def configure_for(self, vehicle) -> None:
+        if not isinstance(self._source, self.config_class):
+            self.config = load_agent_config(self.config_class, self.shipped, self._source, vehicle=vehicle.name)

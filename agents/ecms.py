@@ -34,8 +34,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from agents.config import load_agent_config
-from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
+from agents.config import Configured, load_agent_config
+from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput, kinetic_soc_per_speed_squared
 from hev_env.control.quasi_static import QuasiStaticModel
 from hev_env.schema import non_negative, number, positive
 
@@ -61,16 +61,15 @@ def load_ecms_config(source: str | Path | Mapping | None = None, overrides: Mapp
     return load_agent_config(EcmsConfig, "ecms.yaml", source, overrides, vehicle)
 
 
-class ECMS(SupervisoryController):
+class ECMS(Configured, SupervisoryController):
     name = "ecms"
+    config_class, shipped = EcmsConfig, "ecms.yaml"
 
     def __init__(self, config: EcmsConfig | str | Path | Mapping | None = None):
-        self._source = config
-        self.config = config if isinstance(config, EcmsConfig) else load_ecms_config(config)
+        super().__init__(config)
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
-        if not isinstance(self._source, EcmsConfig):  # the vehicle's own entries, if the file has them
-            self.config = load_ecms_config(self._source, vehicle=vehicle.name)
+        self.configure_for(vehicle)
         c = self.config
         self.dt = control_dt_s
         self.model = QuasiStaticModel(vehicle)
@@ -81,10 +80,7 @@ class ECMS(SupervisoryController):
         if not self.model.has_gen_brake:
             self.power, self.parallel = split, np.zeros(split.size, bool)
         self._on = self.power > 0
-        bat = vehicle.battery
-        ocv = float(np.interp(c.soc_target, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
-        self._battery_j = bat.capacity_ah * 3600.0 * ocv
-        self._mass = vehicle.vehicle.test_mass_kg
+        self._kinetic_soc_per_v2 = kinetic_soc_per_speed_squared(vehicle, c.soc_target)
         self._g_to_j = 1e-3 * self.model.lhv
         self._engine_on = False
         self._integral = 0.0  # the integral term of s
@@ -93,7 +89,7 @@ class ECMS(SupervisoryController):
     def equivalence(self, s: SupervisoryInput) -> float:
         """The equivalence factor s for this step (advances the integral term)."""
         c = self.config
-        target = c.soc_target - c.regen_reserve_efficiency * 0.5 * self._mass * s.speed_mps**2 / self._battery_j
+        target = c.soc_target - c.regen_reserve_efficiency * self._kinetic_soc_per_v2 * s.speed_mps**2
         error = target - s.soc
         lim = c.soc_integral_limit
         self._integral = float(np.clip(self._integral + c.soc_integral_gain * error * self.dt, -lim, lim))

@@ -16,8 +16,8 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from agents.config import load_agent_config
-from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
+from agents.config import Configured, load_agent_config
+from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput, kinetic_soc_per_speed_squared
 from hev_env.control.operating_line import optimal_operating_line
 from hev_env.plant.road_load import GRAVITY_M_S2
 from hev_env.schema import Choice, Section, non_negative, number, positive, spec
@@ -62,18 +62,17 @@ def load_rule_config(source: str | Path | Mapping | None = None, overrides: Mapp
     return load_agent_config(RuleConfig, "rule_based.yaml", source, overrides, vehicle)
 
 
-class RuleBasedVSC(SupervisoryController):
+class RuleBasedVSC(Configured, SupervisoryController):
     name = "rule"
+    config_class, shipped = RuleConfig, "rule_based.yaml"
 
     def __init__(self, config: RuleConfig | str | Path | Mapping | None = None):
-        self._source = config
-        self.config = config if isinstance(config, RuleConfig) else load_rule_config(config)
+        super().__init__(config)
         self._engine_on = False
         self._since_switch_s = 1e9
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
-        if not isinstance(self._source, RuleConfig):  # the vehicle's own entries, if the file has them
-            self.config = load_rule_config(self._source, vehicle=vehicle.name)
+        self.configure_for(vehicle)
         self.dt = control_dt_s
         self._engine_on = False
         self._since_switch_s = 1e9
@@ -82,9 +81,7 @@ class RuleBasedVSC(SupervisoryController):
         self._road = body
         self._max_power = optimal_operating_line(vehicle.engine).max_power_w
         self._has_gen_brake = vehicle.generator_brake.capacity_nm > 0
-        bat = vehicle.battery
-        nominal_v = float(np.interp(self.config.soc_target, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
-        self._battery_j = bat.capacity_ah * 3600.0 * nominal_v
+        self._kinetic_soc_per_v2 = kinetic_soc_per_speed_squared(vehicle, self.config.soc_target)
 
     def _road_power(self, v: float, a: float, grade: float) -> float:
         b = self._road
@@ -117,7 +114,7 @@ class RuleBasedVSC(SupervisoryController):
             return SupervisoryCommand(0.0, False)
 
         # keep room for the kinetic energy that braking will bring back: a lower SOC target at speed
-        target = c.soc_target - c.regen_reserve_efficiency * 0.5 * self._mass * s.speed_mps**2 / self._battery_j
+        target = c.soc_target - c.regen_reserve_efficiency * self._kinetic_soc_per_v2 * s.speed_mps**2
         power = demand + c.soc_gain_w * (target - s.soc)
         # below the SOC target a running engine works at least at its efficient minimum; above it
         # the engine may idle along (the request only has to stay above the engine-off threshold)

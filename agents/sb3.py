@@ -34,6 +34,7 @@ from hev_env.errors import ConfigError
 ALGOS = ("ppo", "sac", "td3")
 RUN_KEYS = {"policy", "normalize", "n_envs", "total_timesteps", "env_kwargs", "eval_cycles", "validation_cycles",
             "eval_freq", "checkpoint_freq"}
+TRAINING_ONLY_ENV_KWARGS = ("cycle", "training_cycles", "randomize", "soc_initial")  # evaluation: each cycle, as is
 CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the benchmark's criterion)
 
 
@@ -138,9 +139,7 @@ def evaluate(model, normalizer, cycles, vehicle="escape_hybrid_2005", env_kwargs
     the training statistics, frozen)."""
     from hev_env.envs import PowerSplitHEVEnv
 
-    kwargs = {k: v for k, v in (env_kwargs or {}).items()
-              if k in ("vehicle", "control_dt_s", "dt_s", "reward_weights", "continuous", "power_levels",
-                       "engine_min_power_w")}
+    kwargs = {k: v for k, v in (env_kwargs or {}).items() if k not in TRAINING_ONLY_ENV_KWARGS}
     results = {}
     for cycle in cycles:
         env = PowerSplitHEVEnv(cycle=cycle, **kwargs)

@@ -10,6 +10,8 @@ from __future__ import annotations
 import importlib
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import ConfigError
 
 
@@ -35,6 +37,16 @@ class SupervisoryInput:
 class SupervisoryCommand:
     engine_power_w: float
     gen_brake: bool = False
+
+
+def kinetic_soc_per_speed_squared(vehicle, soc: float) -> float:
+    """The car's kinetic energy as battery SOC, per (m/s)^2: 0.5 m / (Ah 3600 OCV(soc)).
+
+    The supervisory controllers (rule, ECMS) and the environment's reward lower their SOC target
+    at speed by a share of it, to keep room for the charge braking will bring back."""
+    bat = vehicle.battery
+    ocv = float(np.interp(soc, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
+    return 0.5 * vehicle.vehicle.test_mass_kg / (bat.capacity_ah * 3600.0 * ocv)
 
 
 class SupervisoryController:

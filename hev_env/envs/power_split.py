@@ -9,6 +9,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from ..control import kinetic_soc_per_speed_squared
 from ..control import layout as CL
 from ..control.operating_line import optimal_operating_line
 from ..cycles import Cycle, load_cycle
@@ -236,10 +237,8 @@ class PowerSplitHEVEnv(gym.Env):
         self._fuel_equivalent_g_per_j = 1e3 / (soc_correction_efficiency(s.operating_line, vehicle.engine.fuel_lhv_mj_per_kg * 1e6)
                                                * vehicle.engine.fuel_lhv_mj_per_kg * 1e6)
         self._starts = 0.0
-        self._battery_j = 0.0
-        bat = vehicle.battery  # kinetic energy as SOC: 0.5 m v^2 over the pack's energy content
-        ocv = float(np.interp(self.weights.soc_target, bat.open_circuit_voltage.x, bat.open_circuit_voltage.y))
-        self._kinetic_soc_per_v2 = 0.5 * vehicle.vehicle.test_mass_kg / (bat.capacity_ah * 3600.0 * ocv)
+        self._battery_used_j = 0.0
+        self._kinetic_soc_per_v2 = kinetic_soc_per_speed_squared(vehicle, self.weights.soc_target)
         self._episode_vehicle = vehicle
         return self._observation(), self._info(None, {t: 0.0 for t in TERMS})
 
@@ -265,8 +264,8 @@ class PowerSplitHEVEnv(gym.Env):
         starts = s.control_state[CL.K_ENGINE_STARTS] - self._starts  # reward
         self._starts = s.control_state[CL.K_ENGINE_STARTS]
         battery_j = s.plant.books[PL.B_BATT_CHEM]  # chemical energy used so far, + discharging
-        battery_g = (battery_j - self._battery_j) * self._fuel_equivalent_g_per_j
-        self._battery_j = battery_j
+        battery_g = (battery_j - self._battery_used_j) * self._fuel_equivalent_g_per_j
+        self._battery_used_j = battery_j
         terminal = battery_j * self._fuel_equivalent_g_per_j if (terminated or truncated) else None
         speed = row[PL.O_SPEED]
         terms = reward_terms(self.weights, row[CL.R_FUEL_STEP] * 1e3, battery_g, soc, self._kinetic_soc_per_v2 * speed * speed,
