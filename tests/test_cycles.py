@@ -8,13 +8,23 @@ from hev_env import ConfigError
 from hev_env.cycles import cycle_names, load_cycle
 
 
-@pytest.mark.parametrize("name, duration, distance", [("udds", 1369, 11.99), ("hwfet", 765, 16.51), ("ftp75", 1874, 17.77)])
-def test_epa_schedules(name, duration, distance):
+@pytest.mark.parametrize("name, duration, distance, tol", [("udds", 1369, 11.99, 0.01), ("hwfet", 765, 16.51, 0.01),
+                                                        ("ftp75", 1874, 17.77, 0.01), ("wltc", 1800, 23.27, 0.01),
+                                                        ("nedc", 1179, 11.01, 0.02)])
+def test_standard_schedules(name, duration, distance, tol):
     """The figures of the provenance note: UDDS 11.99 km / 1369 s, HWFET 16.51 km / 765 s,
-    FTP-75 without the soak 17.77 km / 1874 s."""
+    FTP-75 without the soak 17.77 km / 1874 s, WLTC class 3b 23.27 km / 1800 s, NEDC 11.01 km."""
     c = load_cycle(name)
     assert c.duration_s == duration
-    assert c.distance_km == pytest.approx(distance, abs=0.01)
+    assert c.distance_km == pytest.approx(distance, abs=tol)
+
+
+def test_wltc_is_the_class_3b_table():
+    """The JRC wltp package's checksum of class 3b: the speeds in km/h sum to 83758.6; the
+    extra-high phase peaks at 131.3 km/h."""
+    c = load_cycle("wltc")
+    assert float(np.sum(c.speed_mps[np.isclose(c.time_s % 1.0, 0.0)]) * 3.6) == pytest.approx(83758.6, abs=0.5)
+    assert c.speed_mps.max() * 3.6 == pytest.approx(131.3, abs=0.1)
 
 
 def test_ftp75_repeats_the_first_505_s_of_udds():

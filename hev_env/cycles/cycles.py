@@ -10,6 +10,10 @@ Built in:
   17.77 km. Metrics give each bag and the EPA's weighted figure (docs/model.md §12.4).
 * ``ftp75_hot``: the same schedule from a warm engine without the soak (the FTP before this
   procedure existed here).
+* ``wltc``: WLTC class 3b (UN GTR No. 15, the WLTP's cycle for cars above 34 W/kg and 120 km/h),
+  1800 s, 23.27 km, four phases (low 0-589 s, medium 590-1022 s, high 1023-1477 s, extra-high
+  1478-1800 s); ``nedc``: the NEDC (UNECE R83), four ECE-15 urban cycles and the EUDC, 1179 s,
+  11.01 km. Both start cold, as the regulations run them (after a soak at 23-25 °C).
 * ``stop_and_go``: a test-track schedule of six launches to 10-20 m/s and stops, 153 s.
 * ``wot_0_60_0``: the paper's run: a target that rises faster than any car (8 m/s^2) to 26.82 m/s
   (60 mph), so the driver holds the accelerator down, a 20 s hold at 26.82 m/s, then a target
@@ -68,6 +72,16 @@ def _ftp_schedule(name: str, description: str, **procedure) -> Cycle:
     return Cycle(name, t, v, np.zeros_like(t), description, bags=bags, **procedure)
 
 
+def _wltc() -> Cycle:
+    return cycle_from_frame("wltc", _read_data("wltc"), "WLTC class 3b (WLTP, UN GTR No. 15): low, medium, high and "
+                                                        "extra-high phases, cold start", "wltc")
+
+
+def _nedc() -> Cycle:
+    return cycle_from_frame("nedc", _read_data("nedc"), "NEDC (UNECE R83): four ECE-15 urban cycles and the EUDC, "
+                                                        "cold start", "nedc")
+
+
 def _ftp75() -> Cycle:
     return _ftp_schedule("ftp75", "FTP-75 as the EPA runs it: cold start, bag 1 (0-505 s), bag 2 (505-1369 s), a 10 min "
                                   "soak with the engine off, bag 3 (the first 505 s again, hot start)",
@@ -117,8 +131,8 @@ def _wot_0_60_0() -> Cycle:
                  "as a performance test is run)", warm_start=True)
 
 
-BUILT_IN = {"udds": _udds, "hwfet": _hwfet, "ftp75": _ftp75, "ftp75_hot": _ftp75_hot, "stop_and_go": _stop_and_go,
-            "wot_0_60_0": _wot_0_60_0}
+BUILT_IN = {"udds": _udds, "hwfet": _hwfet, "ftp75": _ftp75, "ftp75_hot": _ftp75_hot, "wltc": _wltc, "nedc": _nedc,
+            "stop_and_go": _stop_and_go, "wot_0_60_0": _wot_0_60_0}
 
 
 def cycle_names() -> list[str]:
