@@ -21,7 +21,7 @@ import numpy as np
 
 from ..params import Vehicle
 from ..plant._jit import entry_point, jit
-from ..plant.engine import fuel_rate, max_torque
+from ..plant.engine import cold_factor, friction_torque, fuel_rate, max_torque
 from ..plant.electric_machine import torque_limit
 from ..plant.maps import curve_arrays, interp1
 from ..plant.plant import DEFAULT_DT_S, build_plant_params
@@ -47,10 +47,12 @@ def axle_torque(p, m_eq, speed, accel, rise_over_run):
 
 
 @jit
-def evaluate_candidates(p, lp, tables, v_ref, speed, t_axle, charge_limit, powers, parallel, fuel, p_batt, feasible):
+def evaluate_candidates(p, lp, tables, v_ref, speed, t_axle, charge_limit, engine_temp_k, powers, parallel, fuel,
+                        p_batt, feasible):
     """Fill ``fuel`` [kg/s], ``p_batt`` [W] and ``feasible`` (before the battery's limits) for
     each candidate (``powers[k]`` W of engine power, 0: EV; ``parallel[k]``: generator brake).
-    ``v_ref`` is the bus voltage the maps are evaluated at."""
+    ``v_ref`` is the bus voltage the maps are evaluated at; an engine below its warm temperature
+    burns the warm map's fuel at the brake torque plus its extra friction (docs/model.md §2.4)."""
     pp = p.planetary
     r = p.driveline.wheel_radius_m
     dr = pp.drive_ratio
@@ -67,6 +69,7 @@ def evaluate_candidates(p, lp, tables, v_ref, speed, t_axle, charge_limit, power
         ok = True
         w_e = 0.0
         t_e = 0.0
+        extra = 0.0
         if on:
             if par:
                 w_e = pp.b * w_m / pp.a
@@ -76,7 +79,8 @@ def evaluate_candidates(p, lp, tables, v_ref, speed, t_axle, charge_limit, power
                 w_e = min(max(w_line, max(w_lo, idle)), min(w_hi, eng_max))
             w_e = max(w_e, 1e-3)
             t_e = power / w_e
-            ok = ok and t_e <= max_torque(p.engine, tables, w_e) + 1e-9
+            extra = (cold_factor(p.engine, engine_temp_k) - 1.0) * friction_torque(p.engine, tables, w_e)
+            ok = ok and t_e + extra <= max_torque(p.engine, tables, w_e) + 1e-9
         t_gen = -t_e / pp.a if (on and not par) else 0.0
         w_gen = pp.a * w_e - pp.b * w_m
         if on and not par:
@@ -91,7 +95,7 @@ def evaluate_candidates(p, lp, tables, v_ref, speed, t_axle, charge_limit, power
             pb += electrical_power(p.mg1, tables, t_gen, w_gen, v_ref)
         if t_axle < 0.0:  # regeneration beyond the charge limit goes to the friction brakes
             pb = max(pb, -charge_limit)
-        fuel[k] = fuel_rate(p.engine, tables, w_e, max(t_e, 0.0)) if on else 0.0
+        fuel[k] = fuel_rate(p.engine, tables, w_e, max(t_e, 0.0) + extra) if on else 0.0
         p_batt[k] = pb
         feasible[k] = ok
 
@@ -117,9 +121,10 @@ class QuasiStaticModel:
         self._chg_vs_soc = curve_arrays(self.tables, bat.charge_limit_vs_soc)
         # called once per control step: the compiled entry points, typed once (_jit.entry_point)
         self._axle_torque = entry_point(axle_torque, (self.params, self.mass_eq, 0.0, 0.0, 0.0))
+        self.warm_temp_k = float(self.params.engine.warm_temp_k)
         probe = np.zeros(1)
         self._evaluate = entry_point(evaluate_candidates, (self.params, self.low_level, self.tables, self.v_ref, 0.0, 0.0,
-                                                           0.0, probe, np.zeros(1, np.bool_), probe, probe,
+                                                           0.0, 0.0, probe, np.zeros(1, np.bool_), probe, probe,
                                                            np.zeros(1, np.bool_)))
 
     # --- road ------------------------------------------------------------------------------------
@@ -133,16 +138,19 @@ class QuasiStaticModel:
 
     # --- candidates -------------------------------------------------------------------------------
     def evaluate(self, speed: float, accel: float, grade: float, engine_power_w, parallel,
-                 discharge_limit_w: float = np.inf, charge_limit_w: float = np.inf) -> Evaluation:
+                 discharge_limit_w: float = np.inf, charge_limit_w: float = np.inf,
+                 engine_temp_k: float | None = None) -> Evaluation:
         """Fuel, battery power and feasibility of candidate controls at one road state.
 
-        ``engine_power_w`` and ``parallel`` are arrays of the same shape (0 W: engine off, EV)."""
+        ``engine_power_w`` and ``parallel`` are arrays of the same shape (0 W: engine off, EV);
+        ``engine_temp_k`` (default: warm) prices a cold engine's extra friction."""
+        temp_k = self.warm_temp_k if engine_temp_k is None else float(engine_temp_k)
         powers = np.ascontiguousarray(engine_power_w, dtype=np.float64)
         par = np.ascontiguousarray(parallel, dtype=np.bool_)
         fuel, p_batt, ok = np.empty_like(powers), np.empty_like(powers), np.empty(powers.shape, np.bool_)
         t_axle = self.axle_torque(speed, accel, grade)
         self._evaluate(self.params, self.low_level, self.tables, self.v_ref, float(speed), t_axle, float(charge_limit_w),
-                       powers.reshape(-1), par.reshape(-1), fuel.reshape(-1), p_batt.reshape(-1), ok.reshape(-1))
+                       temp_k, powers.reshape(-1), par.reshape(-1), fuel.reshape(-1), p_batt.reshape(-1), ok.reshape(-1))
         ok &= (p_batt <= discharge_limit_w) & (p_batt >= -charge_limit_w - 1.0)
         return Evaluation(fuel, p_batt, ok)
 
@@ -152,6 +160,18 @@ class QuasiStaticModel:
         bat = self.params.battery
         return (bat.discharge_power_max_w * np.interp(soc, *self._dis_vs_soc),
                 bat.charge_power_max_w * np.interp(soc, *self._chg_vs_soc))
+
+    def battery_tables(self, soc):
+        """(OCV [V], discharge and charge resistance [ohm]) at SOC(s), at the reference temperature."""
+        return np.interp(soc, *self._ocv), np.interp(soc, *self._r_dis), np.interp(soc, *self._r_chg)
+
+    @property
+    def capacity_ah(self) -> float:
+        return float(self.params.battery.capacity_ah)
+
+    @property
+    def coulombic_efficiency(self) -> float:
+        return float(self.params.battery.coulombic_efficiency)
 
     def battery_current(self, soc, power_w):
         """Current [A] for a terminal power at SOC(s), the physical root of R I^2 - OCV I + P = 0
@@ -165,6 +185,9 @@ class QuasiStaticModel:
         return 2 * power_w / (ocv + np.sqrt(disc)), ocv
 
     def soc_rate(self, soc, power_w):
-        """dSOC/dt [1/s] and the chemical power OCV I [W]."""
+        """dSOC/dt [1/s] and the chemical power OCV I_stored [W]: a charging current stores only
+        the ``coulombic_efficiency`` share of its charge (docs/model.md §6.1), as in the plant."""
         current, ocv = self.battery_current(soc, power_w)
-        return -current / (3600.0 * self.params.battery.capacity_ah), ocv * current
+        bat = self.params.battery
+        stored = np.where(current >= 0.0, current, bat.coulombic_efficiency * current)
+        return -stored / (3600.0 * bat.capacity_ah), ocv * stored
