@@ -1,71 +1,204 @@
-"""Benchmark of supervisory controllers: fuel economy per controller and cycle, against the
-dynamic-programming optimum.
+"""Benchmark of supervisory controllers: fuel economy per controller, cycle and initial SOC,
+against the dynamic-programming optimum.
 
-``pct_of_dp`` is the DP replay's SOC-corrected fuel over the controller's, in percent (100 is the
-optimum; a controller may exceed 100 where the replayed plan is not exactly optimal in the full
-plant). DP is solved for every cycle even when it is not among the controllers, as the reference.
+``pct_of_dp`` compares each run with the DP on its own terms: the fuel the DP needs to drive the
+same cycle from the same SOC to the same final SOC, over the fuel the controller burnt, in
+percent (100: the optimum). The DP is solved to that final SOC (starting from the corrections
+its charge-sustaining solve measured in the plant), and its replay's small miss of the target is
+priced at the DP's own marginal value of SOC. A comparison of SOC-corrected figures would instead
+price the SOC difference at the SOC correction's fixed rate, which a controller that charges
+while the engine runs anyway (a cold engine held on) beats: on a short cycle that alone was worth
+3 %. ``pct_of_dp`` is None when the DP cannot end where the run did (off its SOC grid).
+
+A row is ``charge_sustaining`` when the battery's net energy change is within 1 % of the fuel
+energy (SAE J1711's criterion for reporting a hybrid's fuel economy without correction); the
+SOC-corrected figures of other rows depend on the correction's rate and are flagged.
+
+A controller given as ``ALGO:PATTERN`` with a wildcard (``ppo:runs/sweep/seed*``) is every
+trained run that matches, one row with the mean and the spread (min, max) over them. Cycles and
+initial SOCs run in parallel processes when there are cores for them.
 """
 
 from __future__ import annotations
 
 import csv
+import glob
 import io
+import math
+import os
+from concurrent.futures import ProcessPoolExecutor
+from typing import Callable
+
+import numpy as np
 
 from hev_env import DEFAULT_VEHICLE, Vehicle, load_cycle, load_vehicle, simulate
-from hev_env.control import make_controller
+from hev_env.control import accounting, make_controller
 from hev_env.control.drivability import DRIVABILITY_KEYS
+from hev_env.errors import ConfigError
 
-ROW_KEYS = ("controller", "cycle", "vehicle", "soc_corrected_l_per_100km", "soc_corrected_mpg", "epa_weighted_mpg",
-            "fuel_l_per_100km", "mpg",
-            "delta_soc", "engine_on_fraction", "engine_starts", "battery_power_mean_abs_kw", "pct_of_dp",
+from .dp import DynamicProgramming, DPSolution, solve
+
+ROW_KEYS = ("controller", "cycle", "vehicle", "soc_initial", "soc_corrected_l_per_100km", "soc_corrected_mpg",
+            "epa_weighted_mpg", "fuel_l_per_100km", "mpg", "delta_soc", "charge_sustaining",
+            "battery_energy_share", "engine_on_fraction", "engine_starts", "battery_power_mean_abs_kw", "pct_of_dp",
+            "dp_fuel_kg", "runs", "soc_corrected_mpg_min", "soc_corrected_mpg_max", "pct_of_dp_min", "pct_of_dp_max",
             *DRIVABILITY_KEYS, "wall_time_s")
+CHARGE_SUSTAINING_SHARE = 0.01  # SAE J1711: |net battery energy| within 1 % of the fuel energy
+DP_TARGET_MISS = 0.005  # a DP replay further than this from the run's final SOC gives no pct_of_dp
+WILDCARDS = "*?["
+ABOVE_DP_MARGIN = 1e-6  # percent: rounding, not a better controller (any row above 100 % is flagged)
+DP_TOLERANCE_PCT = 0.3  # the DP's stated optimality: no controller scores above 100 + this
 
 
-def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE, overrides=None, progress=None,
-                  controller_options=None) -> list[dict]:
-    """A row per controller and cycle (see ROW_KEYS); ``controller_options`` reach the trained
-    policies' controllers (``trust_policy``)."""
+def expand_controllers(specs) -> dict[str, list[str]]:
+    """Each spec and the controllers it stands for: itself, or for ``ALGO:PATTERN`` with a
+    wildcard every matching run folder (sorted); a pattern that matches nothing is an error."""
+    out = {}
+    for spec in specs:
+        algo, sep, pattern = spec.partition(":")
+        if sep and any(ch in pattern for ch in WILDCARDS):
+            runs = sorted(p for p in glob.glob(pattern) if os.path.isdir(p))
+            if not runs:
+                raise ConfigError(f"controller {spec!r}: no run folder matches {pattern!r}")
+            out[spec] = [f"{algo}:{p}" for p in runs]
+        else:
+            out[spec] = [spec]
+    return out
+
+
+def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE, overrides=None,
+                  soc_initials=(0.6,), controller_options=None, workers: int | None = None,
+                  progress: Callable[[str], None] | None = None) -> list[dict]:
+    """A row per controller, cycle and initial SOC (see ROW_KEYS), the cycles x SOCs in
+    ``workers`` processes (default: one per core, at most one per job); ``controller_options``
+    reach the trained policies' controllers (``trust_policy``); ``progress(message)`` after each
+    job."""
     vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
-    rows = []
-    for cycle_name in cycles:
-        cycle = load_cycle(cycle_name)
-        results = {}
-        for name in dict.fromkeys([*controllers, "dp"]):
-            options = (controller_options or {}) if ":" in name else {}
-            m = simulate(vehicle, cycle, make_controller(name, **options)).metrics
-            results[name] = m
+    groups = expand_controllers(controllers)
+    jobs = [(cycle, float(soc)) for cycle in cycles for soc in soc_initials]
+    workers = min(workers or os.cpu_count() or 1, len(jobs))
+    args = [(vehicle, cycle, soc, groups, controller_options or {}) for cycle, soc in jobs]
+    results = []
+    if workers > 1:
+        pool = ProcessPoolExecutor(workers)
+        try:
+            for (cycle, soc), rows in zip(jobs, pool.map(_job, args)):
+                results.append(rows)
+                if progress:
+                    progress(f"{cycle} from SOC {soc:g}")
+        finally:  # a failed job (or Ctrl-C) does not wait for the queued ones
+            pool.shutdown(wait=True, cancel_futures=True)
+    else:
+        for (cycle, soc), a in zip(jobs, args):
+            results.append(_job(a))
             if progress:
-                progress(f"{name} on {cycle.name}")
-        dp_fuel = results["dp"]["soc_corrected_l_per_100km"]
-        for name in controllers:
-            m = results[name]
-            rows.append({
-                "controller": name, "cycle": cycle.name, "vehicle": vehicle.name,
-                "soc_corrected_l_per_100km": m["soc_corrected_l_per_100km"], "soc_corrected_mpg": m["soc_corrected_mpg"],
-                "epa_weighted_mpg": m.get("epa_weighted_mpg"),  # the FTP-75's bag weighting (None elsewhere)
-                "fuel_l_per_100km": m["fuel_l_per_100km"], "mpg": m["mpg"], "delta_soc": m["soc_final"] - m["soc_initial"],
-                "engine_on_fraction": m["engine_on_fraction"], "engine_starts": m["engine_starts"],
-                "battery_power_mean_abs_kw": m["battery_power_mean_abs_kw"],
-                "pct_of_dp": 100.0 * dp_fuel / m["soc_corrected_l_per_100km"],
-                **{key: m[key] for key in DRIVABILITY_KEYS}, "wall_time_s": m["wall_time_s"],
-            })
+                progress(f"{cycle} from SOC {soc:g}")
+    return [row for rows in results for row in rows]
+
+
+def _job(args) -> list[dict]:
+    """Every controller on one cycle from one SOC, and the DP for each run's final SOC."""
+    vehicle, cycle_name, soc0, groups, options = args
+    cycle = load_cycle(cycle_name)
+    dp = DynamicProgramming()
+    runs = {"dp": simulate(vehicle, cycle, dp, soc_initial=soc0).metrics}
+    base = dp.solution
+    for members in groups.values():
+        for name in members:
+            if name not in runs:
+                ctrl = make_controller(name, **(options if ":" in name else {}))
+                runs[name] = simulate(vehicle, cycle, ctrl, soc_initial=soc0).metrics
+    rows = []
+    for spec, members in groups.items():
+        member_rows = [_row(vehicle, cycle, name, runs[name],
+                            runs[name]["fuel_kg"] if name == "dp" else _dp_fuel_to(vehicle, cycle, base, runs[name]))
+                       for name in members]
+        rows.append(_aggregate(spec, member_rows))
     return rows
 
 
+def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
+    """The DP's fuel [kg] from the run's initial to its final SOC (None: beyond the DP's reach)."""
+    target = m["soc_final"]
+    sol = base
+    if abs(target - base.replay.soc[-1]) > 1e-4:
+        sol = solve(vehicle, cycle, soc_initial=base.soc_initial, soc_final=target, start_from=base)
+    miss = target - sol.replay.soc[-1]
+    if abs(miss) > DP_TARGET_MISS:
+        return None
+    return sol.replay.total_fuel_kg + sol.marginal_fuel_kg_per_soc() * miss
+
+
+def _row(vehicle, cycle, name: str, m: dict, dp_fuel_kg: float | None) -> dict:
+    fuel_j = m["fuel_kg"] * accounting.fuel_lhv_j_per_kg(vehicle)
+    share = m["battery_energy_used_kj"] * 1e3 / fuel_j if fuel_j > 0 else math.inf
+    pct = None if dp_fuel_kg is None or m["fuel_kg"] <= 0 else 100.0 * dp_fuel_kg / m["fuel_kg"]
+    return {
+        "controller": name, "cycle": cycle.name, "vehicle": vehicle.name, "soc_initial": m["soc_initial"],
+        "soc_corrected_l_per_100km": m["soc_corrected_l_per_100km"], "soc_corrected_mpg": m["soc_corrected_mpg"],
+        "epa_weighted_mpg": m.get("epa_weighted_mpg"),  # the FTP-75's bag weighting (None elsewhere)
+        "fuel_l_per_100km": m["fuel_l_per_100km"], "mpg": m["mpg"], "delta_soc": m["soc_final"] - m["soc_initial"],
+        "charge_sustaining": bool(abs(share) <= CHARGE_SUSTAINING_SHARE), "battery_energy_share": share,
+        "engine_on_fraction": m["engine_on_fraction"], "engine_starts": m["engine_starts"],
+        "battery_power_mean_abs_kw": m["battery_power_mean_abs_kw"], "pct_of_dp": pct, "dp_fuel_kg": dp_fuel_kg,
+        **{key: m[key] for key in DRIVABILITY_KEYS}, "wall_time_s": m["wall_time_s"],
+    }
+
+
+def _aggregate(spec: str, rows: list[dict]) -> dict:
+    """One row for a controller's runs: the mean of each figure, the min and max of the headline
+    ones, charge-sustaining only if every run was."""
+    def mean(key):
+        values = [r[key] for r in rows]
+        if any(v is None for v in values):
+            return None
+        return values[0] if isinstance(values[0], str) else float(np.mean(values))
+
+    out = {key: mean(key) for key in rows[0] if key not in ("controller", "charge_sustaining")}
+    out.update(controller=spec, cycle=rows[0]["cycle"], vehicle=rows[0]["vehicle"], runs=len(rows),
+               charge_sustaining=all(r["charge_sustaining"] for r in rows),
+               engine_starts=out["engine_starts"] if len(rows) > 1 else rows[0]["engine_starts"])
+    for key in ("soc_corrected_mpg", "pct_of_dp"):
+        values = [r[key] for r in rows if r[key] is not None]
+        out[f"{key}_min"] = min(values) if values else None
+        out[f"{key}_max"] = max(values) if values else None
+    return out
+
+
+def flags(row: dict) -> str:
+    """What a reader must know about a row: not charge-sustaining, above the DP, no DP figure."""
+    notes = []
+    if not row["charge_sustaining"]:
+        notes.append("not charge-sustaining")
+    if row["pct_of_dp"] is None:
+        notes.append("no DP for its final SOC")
+    elif row["pct_of_dp"] > 100.0 + ABOVE_DP_MARGIN:
+        notes.append("ABOVE THE DP")
+    return "; ".join(notes)
+
+
+def _fmt(value, spec: str, missing: str = "-") -> str:
+    return missing if value is None or (isinstance(value, float) and not math.isfinite(value)) else format(value, spec)
+
+
 def markdown(rows) -> str:
-    lines = ["| controller | cycle | SOC-corr. L/100 km | SOC-corr. mpg | EPA-weighted mpg | raw L/100 km | raw mpg "
-             "| final - initial SOC "
-             "| engine on | starts | mean abs battery kW | % of DP | jerk RMS (m/s^3) | torque error RMS "
-             "| start/stop dip | battery limit excess | wall (s) |", "|" + "---|" * 17]
+    lines = ["| controller | cycle | SOC0 | SOC-corr. L/100 km | SOC-corr. mpg | EPA-weighted mpg | raw mpg "
+             "| final - initial SOC | charge-sust. | % of DP | engine on | starts | mean abs battery kW "
+             "| jerk RMS (m/s^3) | torque error RMS | start/stop dip | battery limit excess | wall (s) | notes |",
+             "|" + "---|" * 19]
     for r in rows:
-        epa = "-" if r["epa_weighted_mpg"] is None else f"{r['epa_weighted_mpg']:.2f}"
-        lines.append(f"| {r['controller']} | {r['cycle']} | {r['soc_corrected_l_per_100km']:.3f} | {r['soc_corrected_mpg']:.2f} "
-                     f"| {epa} "
-                     f"| {r['fuel_l_per_100km']:.3f} | {r['mpg']:.2f} | {r['delta_soc']:+.3f} | {r['engine_on_fraction']:.0%} "
-                     f"| {r['engine_starts']} | {r['battery_power_mean_abs_kw']:.2f} | {r['pct_of_dp']:.1f} "
+        mpg = _fmt(r["soc_corrected_mpg"], ".2f")
+        pct = _fmt(r["pct_of_dp"], ".1f")
+        if r["runs"] > 1:
+            mpg += f" ({_fmt(r['soc_corrected_mpg_min'], '.2f')}-{_fmt(r['soc_corrected_mpg_max'], '.2f')}, {r['runs']} runs)"
+            pct += f" ({_fmt(r['pct_of_dp_min'], '.1f')}-{_fmt(r['pct_of_dp_max'], '.1f')})"
+        lines.append(f"| {r['controller']} | {r['cycle']} | {r['soc_initial']:.2f} | {r['soc_corrected_l_per_100km']:.3f} "
+                     f"| {mpg} | {_fmt(r['epa_weighted_mpg'], '.2f')} | {r['mpg']:.2f} | {r['delta_soc']:+.3f} "
+                     f"| {'yes' if r['charge_sustaining'] else 'NO'} | {pct} | {r['engine_on_fraction']:.0%} "
+                     f"| {r['engine_starts']:.0f} | {r['battery_power_mean_abs_kw']:.2f} "
                      f"| {r['jerk_rms_mps3']:.2f} | {r['wheel_torque_error_rms_frac']:.1%} "
                      f"| {r['start_torque_dip_max_frac']:.1%} | {r['battery_limit_excess_max_frac']:.2%} "
-                     f"| {r['wall_time_s']:.2f} |")
+                     f"| {r['wall_time_s']:.2f} | {flags(r)} |")
     return "\n".join(lines)
 
 
@@ -78,19 +211,37 @@ def to_csv(rows) -> str:
 
 
 def bar_chart(rows, path) -> None:
-    import numpy as np
+    """% of DP per cycle and controller, on an axis that resolves 1 %, each bar labelled with its
+    percentage and SOC-corrected mpg (one panel per initial SOC)."""
     from matplotlib.figure import Figure
+    from matplotlib.ticker import MultipleLocator
 
     cycles = list(dict.fromkeys(r["cycle"] for r in rows))
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
-    fig = Figure(figsize=(8, 4.5), constrained_layout=True)
-    ax = fig.subplots()
+    socs = list(dict.fromkeys(r["soc_initial"] for r in rows))
+    pcts = [r["pct_of_dp"] for r in rows if r["pct_of_dp"] is not None]
+    low = math.floor(min(pcts, default=90.0)) - 2.0
+    fig = Figure(figsize=(max(8.0, 1.6 * len(cycles) * max(len(controllers), 2) / 2), 4.5 * len(socs)),
+                 constrained_layout=True)
+    axes = np.atleast_1d(fig.subplots(len(socs), 1))
     width = 0.8 / len(controllers)
-    for i, c in enumerate(controllers):
-        values = [next((r["soc_corrected_mpg"] for r in rows if r["cycle"] == cy and r["controller"] == c), np.nan) for cy in cycles]
-        ax.bar(np.arange(len(cycles)) + i * width, values, width, label=c)
-    ax.set_xticks(np.arange(len(cycles)) + width * (len(controllers) - 1) / 2, cycles)
-    ax.set_ylabel("SOC-corrected fuel economy (mpg)")
-    ax.set_title(f"{rows[0]['vehicle']}: supervisory controllers")
-    ax.legend()
+    for ax, soc in zip(axes, socs):
+        for i, c in enumerate(controllers):
+            for j, cy in enumerate(cycles):
+                r = next((r for r in rows if r["cycle"] == cy and r["controller"] == c and r["soc_initial"] == soc), None)
+                if r is None or r["pct_of_dp"] is None:
+                    continue
+                x = j + i * width
+                ax.bar(x, r["pct_of_dp"] - low, width, bottom=low, color=f"C{i}", label=c if j == 0 else None,
+                       hatch=None if r["charge_sustaining"] else "//", edgecolor="black", linewidth=0.4)
+                ax.text(x, r["pct_of_dp"] + 0.15, f"{r['pct_of_dp']:.1f}%\n{r['soc_corrected_mpg']:.1f} mpg",
+                        ha="center", va="bottom", fontsize=7)
+        ax.set_xticks(np.arange(len(cycles)) + width * (len(controllers) - 1) / 2, cycles)
+        ax.set_ylim(low, 103.5)
+        ax.yaxis.set_major_locator(MultipleLocator(1.0 if 103.5 - low <= 17 else 2.0))
+        ax.grid(axis="y", linewidth=0.4, alpha=0.6)
+        ax.axhline(100.0, color="black", linewidth=0.8)
+        ax.set_ylabel("% of the DP optimum (fuel, same final SOC)")
+        ax.set_title(f"{rows[0]['vehicle']}, initial SOC {soc:.2f} (hatched: not charge-sustaining)")
+        ax.legend(loc="upper right", fontsize=8, ncols=len(controllers))
     fig.savefig(path, dpi=100, format="png")

@@ -202,27 +202,83 @@ def cmd_benchmark(args) -> int:
     import hev_env
     from hev_env.control import make_controller
 
-    from .benchmark import ROW_KEYS, bar_chart, markdown, run_benchmark, to_csv
+    from .benchmark import ABOVE_DP_MARGIN, ROW_KEYS, bar_chart, expand_controllers, flags, markdown, run_benchmark, to_csv
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     cycles = [c.strip() for c in args.cycles.split(",") if c.strip()]
-    for name in controllers:  # an unknown controller or cycle fails here, before any run
-        make_controller(name, **_controller_options(args, name))
+    socs = _soc_list(args.soc_initial)
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers {args.workers}: expected a whole number >= 1")
+    for runs in expand_controllers(controllers).values():  # an unknown controller or cycle fails here, before any run
+        for name in runs:
+            make_controller(name, **_controller_options(args, name))
     for name in cycles:
         hev_env.load_cycle(name)
     options = {"trust_policy": True} if args.trust_policy else {}
-    rows = run_benchmark(controllers, cycles, _vehicle(args), controller_options=options)
+    progress, done = _progress_reporter(len(cycles) * len(socs), args.quiet)
+    try:
+        rows = run_benchmark(controllers, cycles, _vehicle(args), soc_initials=socs, controller_options=options,
+                             workers=args.workers, progress=progress)
+    finally:
+        done()
     rows = [{k: r[k] for k in ROW_KEYS} for r in rows]
+    for r in rows:
+        if r["pct_of_dp"] is not None and r["pct_of_dp"] > 100.0 + ABOVE_DP_MARGIN and not args.quiet:
+            print(f"hev: warning: {r['controller']} on {r['cycle']} scores {r['pct_of_dp']:.2f} % of the DP: "
+                  f"{flags(r)}", file=sys.stderr)
     if args.out:
         out = Path(args.out)
         _write(out / "benchmark.csv", lambda p: p.write_text(to_csv(rows)))
         _write_json(out / "benchmark.json", {"rows": rows})
         _write(out / "benchmark.png", lambda p: bar_chart(rows, p))
+        if not args.quiet:
+            for name in ("benchmark.csv", "benchmark.json", "benchmark.png"):
+                print(f"wrote {out / name}", file=sys.stderr)
     if args.json:
         print(json.dumps(_jsonable({"rows": rows})))
-    else:
+    elif not args.quiet:
         print(markdown(rows))
     return 0
+
+
+def _progress_reporter(jobs: int, quiet: bool):
+    """(callback after each job, close): a progress bar on a terminal's stderr, a line per job
+    on a redirected one, nothing when quiet or for a single job."""
+    if quiet or jobs < 2:
+        return None, lambda: None
+    if sys.stderr.isatty():
+        from tqdm import tqdm
+
+        bar = tqdm(total=jobs, desc="benchmark", unit="job", file=sys.stderr, leave=False)
+
+        def tick(message):
+            bar.set_postfix_str(message)
+            bar.update(1)
+
+        return tick, bar.close
+    count = iter(range(1, jobs + 1))
+    return (lambda message: print(f"benchmark: {message} done ({next(count)}/{jobs})", file=sys.stderr, flush=True),
+            lambda: None)
+
+
+def _soc_list(text: str) -> list[float]:
+    """--soc-initial 0.5,0.6,0.7: fractions inside the DP's SOC grid (every run is measured
+    against the DP from the same SOC)."""
+    from .dp import load_dp_config
+
+    grid = load_dp_config()
+    low, high = grid.soc_min + 0.05, grid.soc_max - 0.05  # room for the run to move either way
+    values = []
+    for item in text.split(","):
+        try:
+            value = float(item)
+        except ValueError:
+            raise UsageError(f"--soc-initial {text}: {item.strip()!r} is not a number (expected fractions like 0.5,0.6,0.7)") from None
+        if not low <= value <= high:
+            raise UsageError(f"--soc-initial {text}: {value:g} is outside {low:.2f}-{high:.2f} (the DP's SOC grid, "
+                             f"{grid.soc_min:.2f}-{grid.soc_max:.2f}, with room to move)")
+        values.append(value)
+    return list(dict.fromkeys(values))
 
 
 def cmd_train(args) -> int:
@@ -327,7 +383,11 @@ def build_parser() -> argparse.ArgumentParser:
     ben = sub.add_parser("benchmark", help="fuel economy of supervisory controllers against the DP optimum")
     ben.add_argument("--controllers", default="rule,ecms,dp,ppo",
                      help="comma-separated controllers (default rule,ecms,dp,ppo); " + CONTROLLER_HELP)
-    ben.add_argument("--cycles", default="ftp75,hwfet,stop_and_go", help="comma-separated names or files")
+    ben.add_argument("--cycles", default="ftp75,hwfet,stop_and_go,wltc,nedc",
+                     help="comma-separated names or files (default ftp75,hwfet,stop_and_go,wltc,nedc)")
+    ben.add_argument("--soc-initial", default="0.6", help="comma-separated initial SOCs, each run from each (default 0.6)")
+    ben.add_argument("--workers", type=int, help="parallel processes over cycles and SOCs (default: one per core)")
+    ben.add_argument("--quiet", action="store_true", help="no progress, warnings or table (with --out: just the files)")
     _add_vehicle_options(ben)
     ben.add_argument("--trust-policy", action="store_true", help=TRUST_HELP)
     ben.add_argument("--out", help="folder for benchmark.csv, benchmark.json and benchmark.png")

@@ -1,49 +1,69 @@
-"""Dynamic programming: the deterministic global optimum of a known cycle, and its replay.
+"""Dynamic programming: the least-fuel supervisory policy for a known cycle, in the full plant.
 
-State: SOC on a grid and the engine on or off (a start costs ``start_cost_g``); controls: engine off (EV), or an engine power request in power-split or
-parallel mode (the ECMS candidate set); stage cost: fuel over the control step from the
-vehicle's quasi-static model (``hev_env.control.quasi_static``); final SOC equal to the initial
-(a penalty of ``final_soc_penalty_kg`` per unit of SOC off, far above what the SOC is worth in
-fuel). Backward recursion with linear interpolation of the cost-to-go between grid points,
-vectorised over SOC x controls per step, then a forward pass from the initial SOC that picks the
-best control at the actual SOC. The controller ``"dp"`` solves this for the cycle it is reset on
-and replays the plan in the full plant; the gap between the plan's predicted fuel and the replay
-is the quasi-static model's error.
+State: the SOC on a grid and the engine's state (off, running in power-split mode, running in
+parallel mode: a start and the generator brake's engagement each cost a transient); controls:
+engine off (EV) or an engine power request in power-split or parallel mode (the ECMS candidate
+set, ``CandidateSet``); stage cost: the fuel of the control step; the final SOC on its target (a
+penalty of ``final_soc_penalty_kg`` per unit of SOC off, far above what the SOC is worth in fuel,
+so the plan ends on it to within the grid). The stages come from the quasi-static model corrected
+by what replays in the plant measured (``dp_stages``): solve, replay the policy in the plant,
+correct the stages with the replay's residuals, solve again, until the plan's fuel and final SOC
+agree with its replay to within ``fuel_tolerance`` and ``soc_tolerance`` (or ``max_iterations``).
+The answer is the policy of the best replay (the least fuel, a miss of the final SOC priced at the
+cost-to-go's slope) among those that agree with their plan within 0.5 % and 0.005 SOC (the best
+of all if none does): every replay is a run of the full plant, so the DP's figure is one the
+plant achieved, and an iteration that strays never makes it worse.
+
+The solve is a backward recursion with linear interpolation of the cost-to-go between SOC grid
+points, compiled (``dp_kernel``), the SOC points of each step shared among the cores. The policy
+- the plan and the replays - picks, at each step, the control of least stage cost plus
+cost-to-go at the actual SOC and engine state (closed loop: a replay that strays from the plan's
+SOC path is steered back by the cost-to-go). The controller ``"dp"`` solves for the cycle it is
+reset on, from the state the run starts in, then drives by the chosen policy.
 """
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Mapping
 
 import numpy as np
 
-from hev_env.control import CandidateSet, SupervisoryCommand, SupervisoryController, SupervisoryInput
-from hev_env.control.quasi_static import QuasiStaticModel
-from hev_env.control.warm_up import warm_up_duration_s
+from hev_env.control import SupervisoryCommand, accounting, SupervisoryController, SupervisoryInput
 from hev_env.schema import non_negative, number, positive
+from hev_env.simulation import DriveSession
 
 from .config import Configured, load_agent_config
+from .dp_kernel import backward_kernel
+from .dp_stages import OFF, ReplayLog, StageModel, engine_state
+
+
+AGREEMENT_FUEL, AGREEMENT_SOC = 0.005, 0.005  # a plan the plant confirmed: within this of its replay
 
 
 @dataclass(frozen=True, kw_only=True)
 class DPConfig:
-    """The grid, the terminal and start costs, and the replay's SOC tracking (``dp.yaml``)."""
+    """The grid, the terminal cost and the plant iterations (``dp.yaml``)."""
 
     soc_min: float = number(0.0, 1.0, default=0.40)
     soc_max: float = number(0.0, 1.0, default=0.80)
-    soc_step: float = number(1e-4, 0.1, default=0.002)
-    power_levels: int = number(2, 200, integer=True, default=24)
+    soc_step: float = number(1e-4, 0.1, default=0.001)
+    power_levels: int = number(2, 200, integer=True, default=48)
     candidate_min_power_w: float = non_negative(4000.0)
     final_soc_penalty_kg: float = positive(5.0)
     start_cost_g: float = non_negative(0.7)
-    soc_tracking_gain_w: float = non_negative(300000.0)
+    min_iterations: int = number(1, 20, integer=True, default=3)
+    max_iterations: int = number(1, 30, integer=True, default=10)
+    fuel_tolerance: float = number(0.0, 0.1, default=0.003)
+    soc_tolerance: float = number(0.0, 0.1, default=0.003)
 
     def check_consistency(self):
         if not self.soc_min + 2 * self.soc_step <= self.soc_max:
             return ("soc_min", self.soc_min, f"expected soc_min + 2 soc_step <= soc_max ({self.soc_max:g})")
+        if self.min_iterations > self.max_iterations:
+            return ("min_iterations", self.min_iterations, f"expected at most max_iterations ({self.max_iterations})")
         return None
 
 
@@ -52,117 +72,209 @@ def load_dp_config(source: str | Path | Mapping | None = None, overrides: Mappin
 
 
 @dataclass
-class DPSolution:
-    power_w: np.ndarray  # the plan, one command per control step
-    parallel: np.ndarray
-    soc: np.ndarray  # planned SOC at the start of each step, and at the end
-    fuel_kg: float  # planned fuel (quasi-static)
-    grid: DPConfig
-    n_soc: int
-    n_controls: int
+class Iteration:
+    """One solve and its replay: the plan's predicted fuel and final SOC against the plant's."""
+
+    planned_fuel_kg: float
+    planned_soc_final: float
+    replay_fuel_kg: float
+    replay_soc_final: float
     solve_time_s: float
+    replay_time_s: float
+
+    @property
+    def fuel_gap(self) -> float:
+        """(replay - plan) / replay."""
+        return (self.replay_fuel_kg - self.planned_fuel_kg) / max(self.replay_fuel_kg, 1e-12)
+
+    @property
+    def soc_gap(self) -> float:
+        return self.replay_soc_final - self.planned_soc_final
 
 
-def tractive_power_profile(vehicle, cycle, control_dt_s: float) -> np.ndarray:
-    """The power [W] at the wheels the cycle asks at each control step (>= 0): what a warming
-    engine, held on, carries at least (``warm_up_duration_s``)."""
-    model = QuasiStaticModel(vehicle)
-    n = int(np.ceil(cycle.duration_s / control_dt_s - 1e-9))
-    t = np.arange(n + 1) * control_dt_s
-    v = cycle.target_speed(t)
-    g = np.interp(t, cycle.time_s, cycle.grade)
-    return np.array([max(model.tractive_power(0.5 * (v[k] + v[k + 1]), (v[k + 1] - v[k]) / control_dt_s,
-                                              0.5 * (g[k] + g[k + 1])), 0.0) for k in range(n)])
+@dataclass
+class DPSolution:
+    stages: StageModel  # the chosen policy's stages
+    cost_to_go: np.ndarray | None  # (steps + 1, SOC grid, engine state) [kg]
+    soc_initial: float
+    plan: ReplayLog | None  # the policy run on the corrected stages from the initial SOC
+    replay: ReplayLog | None  # the policy's replay in the plant (None: not replayed)
+    iterations: list[Iteration] = field(default_factory=list)
+    grid: DPConfig | None = None
+    chosen_index: int = 0  # the iteration whose policy this is: the best replay, priced to the target
+    run: tuple = ()  # (control step [s], engine and ambient temperature [deg C]) the replays ran with
+    learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn
+
+    @property
+    def chosen(self) -> Iteration:
+        """The plan and replay of the policy this solution holds."""
+        return self.iterations[self.chosen_index]
+
+    @property
+    def solve_time_s(self) -> float:
+        """Solves and replays, all iterations."""
+        return sum(i.solve_time_s + i.replay_time_s for i in self.iterations)
+
+    def marginal_fuel_kg_per_soc(self) -> float:
+        """What one more unit of final SOC costs in fuel [kg], from the slope of the cost-to-go
+        at the initial state (the fuel one more unit of initial SOC saves); the SOC correction's
+        rate where the slope is not defined (the grid's edge)."""
+        soc, j0 = self.stages.soc_grid, self.cost_to_go[0, :, 0]
+        i = int(np.clip(np.argmin(np.abs(soc - self.soc_initial)), 1, soc.size - 2))
+        lo, hi = i - 1, i + 1  # a central difference about the nearest grid point
+        if np.isfinite(j0[lo]) and np.isfinite(j0[hi]) and j0[lo] > j0[hi]:
+            return float((j0[lo] - j0[hi]) / (soc[hi] - soc[lo]))
+        m = self.stages.model
+        ocv = float(m.battery_tables(self.soc_initial)[0])
+        return accounting.fuel_equivalent_kg(m.vehicle, m.capacity_ah * 3600.0 * ocv)
+
+    def choose(self, k: int, soc: float, state: int) -> int:
+        """The policy: the control of least stage cost plus cost-to-go at (``soc``, engine ``state``)."""
+        return choose(self.stages, self.cost_to_go, k, soc, state)[0]
 
 
-def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, grid: DPConfig | None = None,
-          warm_up_s: float = 0.0) -> DPSolution:
-    """The least-fuel plan over ``cycle``; the engine must run for the first ``warm_up_s``
-    (the low-level control's warm-up, ``hev_env.control.warm_up``)."""
+def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> np.ndarray:
+    """The cost-to-go [kg] on the grid, (steps + 1, SOC, engine state), to end at ``soc_final``."""
+    soc, n, size = stages.soc_grid, stages.n, stages.candidates.size
+    cost_to_go = np.empty((n + 1, soc.size, 3))
+    cost_to_go[n] = (penalty_kg * np.abs(soc - soc_final))[:, None]
+    scratch = (soc.size, 3, size)
+    backward_kernel(stages.tables(), cost_to_go, np.empty(scratch), np.empty(scratch), np.empty(scratch),
+                    np.empty((soc.size, size), np.bool_))
+    return cost_to_go
+
+
+def choose(stages: StageModel, cost_to_go: np.ndarray, k: int, soc: float, state: int) -> tuple[int, float, float]:
+    """The policy at step ``k``: (control, its fuel [kg], the next SOC) of least fuel plus
+    cost-to-go; off the grid's reach, the least fuel that meets the limits, and with none, the
+    most the engine gives in power-split mode."""
+    fuel, nxt, total, ok = stages.stage(k, soc, cost_to_go[k + 1])
+    e = int(state)
+    if np.isfinite(total[e]).any():
+        u = int(np.argmin(total[e]))
+    elif ok.any():
+        u = int(np.argmin(np.where(ok, fuel[e], np.inf)))
+    else:
+        c = stages.candidates
+        u = int(np.argmax(np.where(c.parallel, -1.0, c.power_w)))
+    return u, float(fuel[e, u]), float(nxt[e, u])
+
+
+def plan(stages: StageModel, cost_to_go: np.ndarray, soc_initial: float) -> ReplayLog:
+    """The policy run on the corrected model from ``soc_initial`` with the engine off."""
+    n = stages.n
+    control, state, soc, fuel = np.empty(n, int), np.empty(n, int), np.empty(n + 1), np.empty(n)
+    soc[0], now = soc_initial, OFF
+    for k in range(n):
+        control[k], fuel[k], soc[k + 1] = choose(stages, cost_to_go, k, soc[k], now)
+        state[k] = now
+        now = int(stages.state_after[control[k]])
+    return ReplayLog(control, state, soc, fuel, stages.engine_temp_c.copy(), stages.held_on.copy())
+
+
+def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
+    """The policy driven in the plant (``session``, fresh): what it did per step."""
+    stages, n = solution.stages, solution.stages.n
+    control, state, soc, fuel = np.empty(n, int), np.empty(n, int), np.empty(n + 1), np.empty(n)
+    temp, warm_up = np.empty(n), np.empty(n, bool)
+    last_parallel = False
+    for k in range(n):
+        s = session.inputs()
+        state[k] = engine_state(s.engine_on, last_parallel)
+        u = solution.choose(k, s.soc, state[k])
+        record = session.step(*stages.candidates.command(u))
+        last_parallel = bool(stages.candidates.parallel[u])
+        control[k], soc[k], fuel[k], temp[k], warm_up[k] = u, s.soc, record.fuel_kg, s.engine_temp_c, s.warm_up
+    soc[n] = session.inputs().soc
+    return ReplayLog(control, state, soc, fuel, temp, warm_up)
+
+
+def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, grid: DPConfig | None = None, *,
+          engine_temp_c: float | None = None, ambient_temp_c: float = 25.0, soc_final: float | None = None,
+          iterate: bool = True, start_from: DPSolution | None = None, plan_engine_warm: bool = False) -> DPSolution:
+    """The least-fuel policy over ``cycle`` from ``soc_initial`` to ``soc_final`` (default: the
+    initial, charge-sustaining), the engine starting at ``engine_temp_c`` (default: the ambient,
+    or warm on a cycle that starts warm).
+
+    ``iterate`` replays each solve in the plant and corrects the stages until plan and replay
+    agree (``DPConfig``: at least ``min_iterations``, at most ``max_iterations`` solves); without
+    it, the quasi-static model's plan as it is. ``start_from`` (a solution on the same cycle and
+    control step, e.g. to another final SOC) starts from every correction its replays measured,
+    and from its temperatures unless given. ``plan_engine_warm`` prices every stage with a warm
+    engine (a study of what the engine's temperature in the stage cost is worth:
+    ``scripts/dp_report.py``)."""
     grid = grid or load_dp_config()
-    start = time.perf_counter()
-    model = QuasiStaticModel(vehicle)
-    candidates = CandidateSet.build(model.line.max_power_w, model.has_gen_brake, grid.power_levels,
-                                    grid.candidate_min_power_w)
-    power, parallel = candidates.power_w, candidates.parallel
-    soc = np.arange(grid.soc_min, grid.soc_max + 1e-12, grid.soc_step)
-    n = int(np.ceil(cycle.duration_s / control_dt_s - 1e-9))
-    t = np.arange(n + 1) * control_dt_s
-    v = cycle.target_speed(t)
-    g = np.interp(t, cycle.time_s, cycle.grade)
-    dis, chg = model.power_limits(soc)
+    latest = None
+    if start_from is not None:
+        dt, engine0, ambient0 = start_from.run
+        other = start_from.stages.cycle
+        if abs(dt - control_dt_s) > 1e-12 or other.name != cycle.name or other.duration_s != cycle.duration_s:
+            raise ValueError("solve(start_from=...): the solution is for another cycle or control step")
+        engine_temp_c = engine0 if engine_temp_c is None else engine_temp_c
+        ambient_temp_c = ambient0
+        stages, latest = start_from.learning
+        stages = stages.copy()
+    else:
+        if engine_temp_c is None:
+            engine_temp_c = _warm_c(vehicle) if cycle.warm_start else ambient_temp_c
+        soc = np.arange(grid.soc_min, grid.soc_max + 1e-12, grid.soc_step)
+        stages = StageModel(vehicle, cycle, control_dt_s, grid.power_levels, grid.candidate_min_power_w, soc,
+                            engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm)
+    target = soc_initial if soc_final is None else float(soc_final)
+    solution = DPSolution(stages, None, soc_initial, None, None, [], grid,
+                          run=(control_dt_s, engine_temp_c, ambient_temp_c))
 
-    # stage quantities per step and control (independent of SOC), then SOC-dependent transitions
-    fuel = np.empty((n, power.size))
-    p_batt = np.empty((n, power.size))
-    feasible = np.empty((n, power.size), bool)
-    braking = np.empty(n, bool)
-    for k in range(n):
-        accel = (v[k + 1] - v[k]) / control_dt_s
-        ev = model.evaluate(0.5 * (v[k] + v[k + 1]), accel, 0.5 * (g[k] + g[k + 1]), power, parallel)
-        fuel[k], p_batt[k], feasible[k] = ev.fuel_kg_s * control_dt_s, ev.battery_power_w, ev.feasible
-        braking[k] = model.axle_torque(0.5 * (v[k] + v[k + 1]), accel) < 0
-        if t[k] < warm_up_s:
-            feasible[k, power <= 0] = False  # the engine is held on to warm up
+    def new_session():
+        return DriveSession(vehicle, cycle, control_dt_s=control_dt_s, soc_initial=soc_initial,
+                            ambient_temp_c=ambient_temp_c, engine_temp_c=engine_temp_c)
 
-    def transition(k, soc_now):
-        """Next SOC and feasibility for every control at the SOC(s) ``soc_now`` (column)."""
-        pb = p_batt[k][None, :]
-        lim_d = np.interp(soc_now, soc, dis)
-        lim_c = np.interp(soc_now, soc, chg)
-        if braking[k]:
-            pb = np.maximum(pb, -lim_c)  # regeneration beyond the charge limit goes to the brakes
-        rate, _ = model.soc_rate(soc_now, pb)
-        ok = feasible[k][None, :] & (pb <= lim_d) & (pb >= -lim_c - 1.0)
-        return soc_now + rate * control_dt_s, ok
+    best = None  # (score, stages, cost-to-go, plan, replay, iteration) of the best replay so far
+    for i in range(grid.max_iterations if iterate else 1):
+        start = time.perf_counter()
+        if latest is not None:
+            stages.learn(latest)
+        solution.cost_to_go = backward(stages, target, grid.final_soc_penalty_kg)
+        solution.plan = plan(stages, solution.cost_to_go, soc_initial)
+        solve_s = time.perf_counter() - start
+        if not iterate:
+            solution.iterations.append(Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], np.nan, np.nan,
+                                                 solve_s, 0.0))
+            break
+        start = time.perf_counter()
+        solution.replay = latest = replay(solution, new_session())
+        it = Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], latest.total_fuel_kg, latest.soc[-1],
+                       solve_s, time.perf_counter() - start)
+        solution.iterations.append(it)
+        score = _score(solution, it, target)
+        if best is None or score < best[0]:
+            best = (score, stages.copy(), solution.cost_to_go, solution.plan, latest, i)
+        if i + 1 >= grid.min_iterations and abs(it.fuel_gap) <= grid.fuel_tolerance \
+                and abs(it.soc_gap) <= grid.soc_tolerance:
+            break
+    solution.learning = (stages, latest)
+    if best is not None:
+        _, solution.stages, solution.cost_to_go, solution.plan, solution.replay, solution.chosen_index = best
+    return solution
 
-    # state: (SOC, engine on) - an engine start costs start_cost_g, so the plan does not toggle it
-    on_u = power > 0
-    start_cost = grid.start_cost_g * 1e-3
-    cost_to_go = np.empty((n + 1, soc.size, 2))
-    cost_to_go[n] = (grid.final_soc_penalty_kg * np.abs(soc - soc_initial))[:, None]
 
-    def stage(k, soc_now, engine_on):
-        """Cost of every control from (soc_now column, engine_on) at step k, with the next SOC."""
-        nxt, ok = transition(k, soc_now)
-        inside = (nxt >= soc[0]) & (nxt <= soc[-1]) & ok
-        future = np.where(on_u[None, :], np.interp(nxt, soc, cost_to_go[k + 1, :, 1]),
-                          np.interp(nxt, soc, cost_to_go[k + 1, :, 0]))
-        starts = on_u[None, :] & ~np.asarray(engine_on, bool).reshape(-1, 1)
-        return np.where(inside, fuel[k][None, :] + future + start_cost * starts, np.inf), nxt
+def _score(solution: DPSolution, it: Iteration, target: float) -> tuple[bool, float]:
+    """How a replay ranks: the replays are real runs of the plant, the answer is the best of them
+    (its fuel, a miss of the target priced at the cost-to-go's slope) among those whose plan the
+    plant confirmed (the plan stays a prediction to trust)."""
+    agrees = abs(it.fuel_gap) <= AGREEMENT_FUEL and abs(it.soc_gap) <= AGREEMENT_SOC
+    return not agrees, it.replay_fuel_kg + solution.marginal_fuel_kg_per_soc() * (target - it.replay_soc_final)
 
-    for k in range(n - 1, -1, -1):
-        for e in (0, 1):
-            total, _ = stage(k, soc[:, None], np.full(soc.size, bool(e)))
-            cost_to_go[k, :, e] = total.min(axis=1)
 
-    plan_u = np.empty(n, int)
-    plan_soc = np.empty(n + 1)
-    plan_soc[0] = soc_initial
-    planned_fuel = 0.0
-    engine = False
-    for k in range(n):
-        total, nxt = stage(k, np.array([[plan_soc[k]]]), np.array([engine]))
-        if np.isfinite(total[0]).any():
-            u = int(np.argmin(total[0]))
-        else:  # no path within the SOC grid from here: the least fuel that meets the limits, else all the engine has
-            _, ok = transition(k, np.array([[plan_soc[k]]]))
-            u = int(np.argmin(np.where(ok[0], fuel[k], np.inf))) if ok[0].any() else int(np.argmax(power * ~parallel))
-        plan_u[k], plan_soc[k + 1] = u, nxt[0, u]
-        planned_fuel += fuel[k, u] + (start_cost if (on_u[u] and not engine) else 0.0)
-        engine = bool(on_u[u])
-    return DPSolution(power[plan_u], parallel[plan_u], plan_soc, planned_fuel, grid, soc.size, power.size,
-                      time.perf_counter() - start)
+def _warm_c(vehicle) -> float:
+    th = vehicle.engine.thermal
+    return 90.0 if th is None else th.warm_temp_c
 
 
 class DynamicProgramming(Configured, SupervisoryController):
-    """Solves the cycle it is reset on, then replays the plan step by step.
-
-    With ``soc_tracking_gain_w`` > 0 (the default) a running engine's power request is corrected
-    by ``gain * (planned SOC - actual SOC)``, so that the replay follows the plan's SOC path
-    despite the quasi-static model's error and ends charge-sustaining; 0 replays the plan as is.
-    ``config``: a :class:`DPConfig`, a mapping or a YAML file of its keys (default ``dp.yaml``).
-    """
+    """Solves the cycle it is reset on at its first step (from the SOC and temperatures the run
+    starts at), then drives by the solved policy. ``config``: a :class:`DPConfig`, a mapping or a
+    YAML file of its keys (default ``dp.yaml``); ``soc_initial`` overrides the SOC the plan
+    starts from (default: the run's)."""
 
     name = "dp"
     config_class, shipped = DPConfig, "dp.yaml"
@@ -176,20 +288,17 @@ class DynamicProgramming(Configured, SupervisoryController):
         self._pending = (vehicle, cycle, control_dt_s)
         self.solution = None
         self.k = 0
+        self._last_parallel = False
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
-        if self.solution is None:  # solved at the first step, from the SOC the run starts at
+        if self.solution is None:  # (the battery starts at the ambient temperature)
             vehicle, cycle, dt = self._pending
             soc0 = s.soc if self.soc_initial is None else self.soc_initial
-            # (the battery starts at the ambient temperature)
-            warm_up = warm_up_duration_s(vehicle, s.engine_temp_c, s.battery_temp_c,
-                                         tractive_power_profile(vehicle, cycle, dt))
-            self.solution = solve(vehicle, cycle, dt, soc0, self.config, warm_up)
+            self.solution = solve(vehicle, cycle, dt, soc0, self.config, engine_temp_c=s.engine_temp_c,
+                                  ambient_temp_c=s.battery_temp_c)
         sol = self.solution
-        k = min(self.k, sol.power_w.size - 1)
+        k = min(self.k, sol.stages.n - 1)
         self.k += 1
-        power = float(sol.power_w[k])
-        gain = self.config.soc_tracking_gain_w
-        if power > 0.0 and gain > 0.0:
-            power = max(power + gain * (sol.soc[k] - s.soc), self.config.candidate_min_power_w)
-        return SupervisoryCommand(power, bool(sol.parallel[k]))
+        u = sol.choose(k, s.soc, engine_state(s.engine_on, self._last_parallel))
+        self._last_parallel = bool(sol.stages.candidates.parallel[u])
+        return sol.stages.candidates.command(u)

@@ -1,9 +1,13 @@
-# Dynamic programming over (SOC, engine on/off) (agents/dp.py): the grid and the replay.
+# Dynamic programming over (SOC, engine off / split / parallel) (agents/dp.py, docs/model.md §14.1):
+# the grid and the plant iterations.
 soc_min: 0.40                 # the SOC grid: the plan never leaves it
 soc_max: 0.80
-soc_step: 0.002
-power_levels: 24              # engine power candidates per mode (the ECMS candidate set)
+soc_step: 0.001
+power_levels: 48              # engine power candidates per mode (the ECMS candidate set, ECMS itself uses 24)
 candidate_min_power_w: 4000   # smallest engine power candidate
-final_soc_penalty_kg: 5.0     # per unit of final SOC off the initial: far above what the SOC is worth in fuel
-start_cost_g: 0.7             # EST fuel-equivalent of an engine start: spin-up energy (~5 kJ) and its fuel
-soc_tracking_gain_w: 300000   # replay: a running engine's request += gain (planned SOC - actual SOC); 0 replays the plan as is
+final_soc_penalty_kg: 5.0     # per unit of final SOC off its target: far above what the SOC is worth in fuel
+start_cost_g: 0.7             # EST: an engine start's fuel-equivalent before a replay measures it (spin-up ~5 kJ and its fuel)
+min_iterations: 3             # solve -> replay in the plant -> correct the stages, at least this often ...
+max_iterations: 10            # ... and at most this often
+fuel_tolerance: 0.003         # stop iterating once plan and replay agree on the fuel to this share ...
+soc_tolerance: 0.003          # ... and on the final SOC to this

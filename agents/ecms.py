@@ -10,11 +10,11 @@ brake allows it, in parallel mode), the cost of each candidate is
 
 evaluated on the vehicle's quasi-static maps (``hev_env.control.quasi_static``) for the speed and
 acceleration the driver is about to ask. The SOC feedback (proportional plus a slow, bounded
-integral that adapts s0 to the cycle) makes it charge-sustaining; it is kept weak on purpose,
-because the optimal equivalence factor is nearly constant along a cycle (the dynamic programme's
-choices on ftp75 / hwfet are consistent with s of about 2.7-2.9 throughout while its SOC wanders
-by +-0.08), so a stiff feedback only adds engine starts. The target is lowered at speed by the
-share of the kinetic energy braking will return.
+integral that adapts s0 to the cycle) makes it charge-sustaining. The target is lowered at speed
+by the share of the kinetic energy braking will return; what braking returns varies (0.3-0.6 of
+it on the built-in cycles' last stops), and a cycle may end after any stop, so the feedback is
+stiff enough to end every training cycle within 0.015 of its initial SOC: a weaker one saves
+0.3-0.5 % of fuel and ends long cycles up to 0.06 off (``ecms.yaml``, ``scripts/tune_ecms.py``).
 
 Engine on/off is decided with hysteresis, like a ski-rental problem: a start (or a stop, which
 means a restart later) costs fuel, so the controller keeps the current engine state until the
@@ -37,6 +37,7 @@ import numpy as np
 from hev_env.control import CandidateSet, SocTarget, SupervisoryCommand, SupervisoryController, SupervisoryInput
 from hev_env.control.quasi_static import QuasiStaticModel
 from hev_env.schema import non_negative, number, positive
+from hev_env.units import KELVIN
 
 from .config import Configured, load_agent_config
 
@@ -96,7 +97,8 @@ class ECMS(Configured, SupervisoryController):
         c, m = self.config, self.model
         accel = (s.target_speed_next_mps - s.speed_mps) / self.dt  # what the driver is about to ask
         speed = max(0.5 * (s.speed_mps + s.target_speed_next_mps), 0.0)
-        ev = m.evaluate(speed, accel, s.grade, self.power, self.parallel, s.discharge_limit_w, s.charge_limit_w)
+        ev = m.evaluate(speed, accel, s.grade, self.power, self.parallel, s.discharge_limit_w, s.charge_limit_w,
+                        engine_temp_k=s.engine_temp_c + KELVIN)
         _, chem = m.soc_rate(s.soc, ev.battery_power_w)
         cost = np.where(ev.feasible, ev.fuel_kg_s * m.lhv + self.equivalence(s) * chem, np.inf)
         j_on, j_off = float(cost[self._on].min()), float(cost[~self._on].min())

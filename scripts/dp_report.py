@@ -1,39 +1,136 @@
-"""Dynamic programming: grid, solve time, and the gap between the plan and its replay in the plant.
+"""The DP yardstick's evidence: plan against replay on every cycle, the grid study, the engine
+temperature's effect, and the solve time.
 
-    python scripts/dp_report.py [--vehicle escape_hybrid_2005] [--cycles ftp75,hwfet]
+    python scripts/dp_report.py [--vehicle escape_hybrid_2005] [--cycles ...] [--study ftp75,udds]
+                                [--parts agreement,grid,temperature,timing]
+
+Every figure is the policy's replay in the full plant, except the "planned" columns (the plan on
+the corrected quasi-static stages). Tables print as markdown.
 """
 
-import argparse
+from __future__ import annotations
 
+import argparse
 import dataclasses
+import statistics
+import time
 
 import hev_env
+from hev_env.cycles import cycle_names
+from hev_env.errors import ConfigError
 
-from hev_agents.dp import DynamicProgramming, load_dp_config, solve, tractive_power_profile
-from hev_env.control.warm_up import warm_up_duration_s
+from hev_agents.dp import load_dp_config, solve
+
+RANDOM_CYCLES = ("synthetic:1", "synthetic:2", "synthetic:3")
+PARTS = ("agreement", "grid", "temperature", "timing")
+
+
+def agreement(vehicle, cycles, grid) -> None:
+    """Plan against replay of the chosen policy on each cycle, the target being 0.5 % of fuel and
+    0.005 SOC."""
+    print("\n### Plan and replay\n")
+    print("| cycle | iterations (chosen) | planned fuel (g) | replay fuel (g) | fuel gap | planned SOC end | replay SOC end | SOC gap | solve (s) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    worst_fuel = worst_soc = 0.0
+    for name in cycles:
+        try:
+            sol = solve(vehicle, hev_env.load_cycle(name), grid=grid)
+        except ConfigError as exc:  # e.g. the full-pedal run, which no vehicle follows to the letter
+            print(f"| {name} | {exc} |||||||")
+            continue
+        it = sol.chosen
+        worst_fuel, worst_soc = max(worst_fuel, abs(it.fuel_gap)), max(worst_soc, abs(it.soc_gap))
+        print(f"| {name} | {len(sol.iterations)} ({sol.chosen_index + 1}) | {it.planned_fuel_kg * 1e3:.1f} | {it.replay_fuel_kg * 1e3:.1f} "
+              f"| {it.fuel_gap * 100:+.2f} % | {it.planned_soc_final:.4f} | {it.replay_soc_final:.4f} "
+              f"| {it.soc_gap:+.4f} | {sol.solve_time_s:.2f} |", flush=True)
+    print(f"\nworst: fuel {worst_fuel * 100:.2f} % (target 0.5 %), SOC {worst_soc:.4f} (target 0.005)")
+
+
+def _replay_fuel_g(vehicle, cycle, grid, **kwargs) -> tuple[float, float, float]:
+    """The replay's fuel [g], its final SOC, and its fuel priced back to the initial SOC [g]
+    (the DP's own marginal value of SOC), so that runs a little off the target compare."""
+    sol = solve(vehicle, cycle, grid=grid, **kwargs)
+    fuel, soc = sol.replay.total_fuel_kg * 1e3, float(sol.replay.soc[-1])
+    return fuel, soc, fuel + sol.marginal_fuel_kg_per_soc() * 1e3 * (soc - sol.soc_initial)
+
+
+def grid_study(vehicle, cycles, grid) -> None:
+    """Halve the SOC step and double the engine power levels: the replayed optimum's change."""
+    print("\n### Grid: halving each step\n")
+    variants = (("shipped", {}), ("SOC step / 2", {"soc_step": grid.soc_step / 2}),
+                ("power levels x 2", {"power_levels": grid.power_levels * 2}),
+                ("both", {"soc_step": grid.soc_step / 2, "power_levels": grid.power_levels * 2}))
+    print("| cycle | grid | SOC step | power levels | replay fuel (g) | replay SOC end | SOC-corrected (g) | change |")
+    print("|---|---|---|---|---|---|---|---|")
+    for name in cycles:
+        cycle = hev_env.load_cycle(name)
+        base = None
+        for label, change in variants:
+            g = dataclasses.replace(grid, **change)
+            fuel, soc, corrected = _replay_fuel_g(vehicle, cycle, g)
+            base = corrected if base is None else base
+            print(f"| {name} | {label} | {g.soc_step:g} | {g.power_levels} | {fuel:.1f} | {soc:.4f} | {corrected:.1f} "
+                  f"| {(corrected / base - 1) * 100:+.2f} % |", flush=True)
+
+
+def temperature_study(vehicle, cycles, grid) -> None:
+    """The optimum with the engine's temperature in the stage cost against one that plans with a
+    warm engine (the replays' corrections still see the cold engine): both from a cold start."""
+    print("\n### Engine temperature in the stage cost\n")
+    print("| cycle | with temperature (g, SOC-corrected) | planned warm (g, SOC-corrected) | change |")
+    print("|---|---|---|---|")
+    for name in cycles:
+        cycle = hev_env.load_cycle(name)
+        if cycle.warm_start:
+            continue
+        with_t = _replay_fuel_g(vehicle, cycle, grid)[2]
+        warm = _replay_fuel_g(vehicle, cycle, grid, plan_engine_warm=True)[2]
+        print(f"| {name} | {with_t:.1f} | {warm:.1f} | {(warm / with_t - 1) * 100:+.2f} % |", flush=True)
+
+
+def timing(vehicle, cycles, grid, repeats: int = 3) -> None:
+    """Wall time of a whole solve (all iterations, replays included), median of ``repeats``."""
+    print(f"\n### Solve time (median of {repeats}, after one warm-up run for the compiler)\n")
+    print("| cycle | iterations | solve + replays (s) | per backward pass (s) | per replay (s) |")
+    print("|---|---|---|---|---|")
+    for name in cycles:
+        cycle = hev_env.load_cycle(name)
+        solve(vehicle, cycle, grid=grid)
+        walls, sols = [], []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            sols.append(solve(vehicle, cycle, grid=grid))
+            walls.append(time.perf_counter() - start)
+        sol = sols[-1]
+        print(f"| {name} | {len(sol.iterations)} | {statistics.median(walls):.2f} "
+              f"| {statistics.median(i.solve_time_s for i in sol.iterations):.3f} "
+              f"| {statistics.median(i.replay_time_s for i in sol.iterations):.3f} |", flush=True)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
-    parser.add_argument("--cycles", default="ftp75,hwfet")
+    parser.add_argument("--cycles", default=",".join(tuple(cycle_names()) + RANDOM_CYCLES),
+                        help="cycles of the agreement table (default: every built-in and three random ones)")
+    parser.add_argument("--study", default="ftp75,udds", help="cycles of the grid, temperature and timing studies")
+    parser.add_argument("--parts", default=",".join(PARTS), help=f"any of {', '.join(PARTS)}")
     args = parser.parse_args()
     vehicle = hev_env.load_vehicle(args.vehicle)
     grid = load_dp_config()
-    print(f"grid: SOC {grid.soc_min}..{grid.soc_max} step {grid.soc_step}, engine on/off, "
-          f"{grid.power_levels} power levels x (split, parallel) + EV, start cost {grid.start_cost_g} g")
-    print("| cycle | states x controls | solve (s) | planned fuel (g) | replay fuel (g), SOC end | replay with SOC tracking (g), SOC end | SOC-corr. mpg (tracking) |")
-    print("|---|---|---|---|---|---|---|")
-    for name in args.cycles.split(","):
-        cycle = hev_env.load_cycle(name)
-        warm_up = 0.0 if cycle.warm_start else warm_up_duration_s(vehicle, 25.0, 25.0,
-                                                                   tractive_power_profile(vehicle, cycle, 1.0))
-        sol = solve(vehicle, cycle, grid=grid, warm_up_s=warm_up)  # as the controller solves it
-        pure = hev_env.simulate(vehicle, cycle, DynamicProgramming(dataclasses.replace(grid, soc_tracking_gain_w=0.0))).metrics
-        track = hev_env.simulate(vehicle, cycle, DynamicProgramming(grid)).metrics
-        print(f"| {name} | {sol.n_soc} x 2 x {sol.n_controls} | {sol.solve_time_s:.2f} | {sol.fuel_kg * 1e3:.1f} "
-              f"| {pure['fuel_kg'] * 1e3:.1f}, {pure['soc_final']:.3f} | {track['fuel_kg'] * 1e3:.1f}, {track['soc_final']:.3f} "
-              f"| {track['soc_corrected_mpg']:.2f} |")
+    parts = args.parts.split(",")
+    print(f"## DP report: {args.vehicle}\n\ngrid: SOC {grid.soc_min}..{grid.soc_max} step {grid.soc_step}, engine off / split / parallel; "
+          f"controls EV + {grid.power_levels} engine powers x (split, parallel); start prior {grid.start_cost_g} g; "
+          f"iterations {grid.min_iterations}..{grid.max_iterations} to {grid.fuel_tolerance * 100:g} % fuel "
+          f"and {grid.soc_tolerance:g} SOC")
+    cycles, study = args.cycles.split(","), args.study.split(",")
+    if "agreement" in parts:
+        agreement(vehicle, cycles, grid)
+    if "grid" in parts:
+        grid_study(vehicle, study, grid)
+    if "temperature" in parts:
+        temperature_study(vehicle, study, grid)
+    if "timing" in parts:
+        timing(vehicle, study[:1], grid)
 
 
 if __name__ == "__main__":

@@ -1,16 +1,23 @@
 """ECMS, dynamic programming and the benchmark, on short cycles (the full benchmark is a script)."""
 
+import itertools
 import json
+import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
 
+import hev_agents
 import hev_env
+from hev_agents.benchmark import DP_TOLERANCE_PCT, ROW_KEYS, _aggregate, _row, flags, run_benchmark
 from hev_agents.cli import main
-from hev_agents.dp import DPConfig, DynamicProgramming, solve
+from hev_agents.dp import DPConfig, DynamicProgramming, replay, solve
 from hev_agents.ecms import ECMS, load_ecms_config
+from hev_agents.learned import SHIPPED_POLICY
 from hev_env.control.quasi_static import QuasiStaticModel
 from hev_env.errors import ConfigError
+from hev_env.simulation import DriveSession
 
 SHORT = "stop_and_go"
 COARSE = DPConfig(soc_step=0.005, power_levels=10)
@@ -27,6 +34,22 @@ def test_quasi_static_model_balances_the_powers():
     assert wheel_w < ev.battery_power_w[0] - m.vehicle.battery.accessory_power_w < 1.35 * wheel_w
     assert ev.fuel_kg_s[0] == 0.0 and ev.fuel_kg_s[1] > 0.0
     assert ev.battery_power_w[1] < 0.0  # 20 kW of engine against ~7 kW at the wheels: charging
+
+
+def test_quasi_static_model_prices_a_cold_engine_and_the_coulombic_loss():
+    """A cold engine burns more for the same power (its extra friction: 1.88-1.93x the warm map's
+    at 22 C), nothing extra once warm; a charging current stores only its coulombic share."""
+    m = QuasiStaticModel(hev_env.load_vehicle())
+    powers, par = np.array([15000.0]), np.array([False])
+    fuel = [m.evaluate(12.0, 0.0, 0.0, powers, par, engine_temp_k=t + 273.15).fuel_kg_s[0] for t in (22.0, 50.0, 90.0)]
+    warm = m.evaluate(12.0, 0.0, 0.0, powers, par).fuel_kg_s[0]
+    assert fuel[0] > fuel[1] > fuel[2] == warm
+    assert 1.02 < fuel[0] / warm < 1.3
+    rate_dis, _ = m.soc_rate(0.6, np.array([10000.0]))
+    rate_chg, _ = m.soc_rate(0.6, np.array([-10000.0]))
+    current, _ = m.battery_current(0.6, np.array([-10000.0]))
+    assert rate_chg[0] == pytest.approx(-m.coulombic_efficiency * current[0] / (3600 * m.capacity_ah))
+    assert rate_dis[0] < 0 < rate_chg[0] and m.coulombic_efficiency < 1.0
 
 
 def test_ecms_is_charge_sustaining():
@@ -58,17 +81,87 @@ def test_ecms_config_is_validated():
         load_ecms_config(overrides={"soc_integral_gain": "fast"})
 
 
-def test_dp_plan_returns_to_its_initial_soc_and_is_fast():
-    sol = solve(hev_env.load_vehicle(), hev_env.load_cycle(SHORT), grid=COARSE)
-    assert sol.soc[-1] == pytest.approx(0.6, abs=0.005)
-    assert sol.solve_time_s < 5.0
-    assert sol.power_w.size == 153
+def _tiny_cycle(tmp_path):
+    """A 5 s launch to 6 m/s and a cruise: few enough steps to enumerate every control sequence."""
+    path = tmp_path / "tiny.csv"
+    path.write_text("time_s,speed_mps\n0,0\n3,4.5\n5,6\n")
+    return hev_env.load_cycle(path)
+
+
+def test_dp_is_the_optimum_of_its_stages(tmp_path):
+    """On a problem small enough to enumerate (5 steps, 7 controls, three engine states): the
+    DP's plan costs what the best of all 7^5 control sequences costs, each sequence run forward
+    through the same stages without a grid, to within the grid's interpolation."""
+    grid = DPConfig(soc_min=0.5, soc_max=0.7, soc_step=0.001, power_levels=3, candidate_min_power_w=8000.0)
+    sol = solve(hev_env.load_vehicle(), _tiny_cycle(tmp_path), grid=grid, iterate=False, engine_temp_c=90.0)
+    stages, n, size = sol.stages, sol.stages.n, sol.stages.candidates.size
+    assert (n, size) == (5, 7)
+    dummy = np.zeros((stages.soc_grid.size, 3))
+    best = np.inf
+    for seq in itertools.product(range(size), repeat=n):
+        soc, on, fuel = 0.6, 0, 0.0
+        for k, u in enumerate(seq):
+            f, nxt, _, ok = stages.stage(k, soc, dummy)
+            if not ok[u]:
+                break
+            fuel, soc, on = fuel + f[on, u], nxt[on, u], int(stages.state_after[u])
+        else:
+            best = min(best, fuel + grid.final_soc_penalty_kg * abs(soc - 0.6))
+    planned = sol.plan.total_fuel_kg + grid.final_soc_penalty_kg * abs(sol.plan.soc[-1] - 0.6)
+    assert np.isfinite(best)
+    assert planned == pytest.approx(best, rel=2e-3, abs=2e-6)
+
+
+@pytest.mark.parametrize("vehicle", ["escape_hybrid_2005", "prius_2010"])
+def test_dp_plan_agrees_with_its_replay_in_the_plant(vehicle):
+    """The yardstick's first promise: the plan's fuel and final SOC are what the full plant gives
+    when it drives the plan's policy (within 0.5 % and 0.005), from a cold engine."""
+    sol = solve(hev_env.load_vehicle(vehicle), hev_env.load_cycle(SHORT))
+    chosen = sol.chosen
+    assert abs(chosen.fuel_gap) < 0.005 and abs(chosen.soc_gap) < 0.005
+    assert chosen.planned_soc_final == pytest.approx(0.6, abs=0.002)
+    assert sol.replay.soc[-1] == pytest.approx(0.6, abs=0.005)
+
+
+def test_dp_iterations_correct_the_quasi_static_model():
+    """Without the replays' corrections, the quasi-static plan misjudges the plant by more than
+    the iterated one does (the start's energy, the transients, the battery's RC branch)."""
+    vehicle, cycle = hev_env.load_vehicle(), hev_env.load_cycle(SHORT)
+    raw = solve(vehicle, cycle, iterate=False)
+    session = DriveSession(vehicle, cycle, control_dt_s=1.0, soc_initial=0.6, engine_temp_c=25.0)
+    played = replay(raw, session)
+    iterated = solve(vehicle, cycle).chosen
+    raw_gap = abs(played.total_fuel_kg - raw.plan.total_fuel_kg) / played.total_fuel_kg
+    assert abs(iterated.fuel_gap) < raw_gap
+
+
+def test_dp_stage_battery_arithmetic():
+    """A stage's SOC change from a grid point is the quasi-static model's coulomb count of the
+    battery's current (QuasiStaticModel.soc_rate: the closed-form root at the OCV and resistance,
+    the coulombic share stored when charging); its fuel is the model's plus the class's prior."""
+    sol = solve(hev_env.load_vehicle(), hev_env.load_cycle(SHORT), grid=COARSE, iterate=False, engine_temp_c=90.0)
+    st = sol.stages
+    dummy = np.zeros((st.soc_grid.size, 3))
+    k = int(np.argmax(st.accel))  # a launch: discharging in EV, charging with much engine power
+    fuel, nxt, _, ok = st.stage(k, 0.6, dummy)
+    rate, _ = st.model.soc_rate(0.6, st.battery_power_w[k])
+    for u in np.flatnonzero(ok):
+        assert nxt[0, u] == pytest.approx(0.6 + rate[u] * 1.0, abs=1e-12)
+        start = st.state_after[u]  # from the engine off: EV, or a start with its prior cost
+        assert fuel[0, u] == pytest.approx(st.fuel_kg[k, u] + st.fuel_corr_kg[k, start], abs=1e-15)
+    assert (st.battery_power_w[k, ok] > 0).any() and (st.battery_power_w[k, ok] < 0).any()
+    assert st.fuel_corr_kg[k, 1] == pytest.approx(COARSE.start_cost_g * 1e-3)
+
+
+def test_dp_refuses_a_cycle_the_vehicle_cannot_follow():
+    with pytest.raises(ConfigError, match=r"'wot_0_60_0' cannot be followed at t = 1-2 s: it asks \d+ kW"):
+        solve(hev_env.load_vehicle(), hev_env.load_cycle("wot_0_60_0"))
 
 
 def test_dp_replay_beats_the_rule_on_the_udds():
     rule = hev_env.simulate("escape_hybrid_2005", "udds", "rule", **WARM).metrics
     dp = hev_env.simulate("escape_hybrid_2005", "udds", DynamicProgramming(COARSE), **WARM).metrics
-    assert abs(dp["soc_final"] - dp["soc_initial"]) <= 0.02
+    assert abs(dp["soc_final"] - dp["soc_initial"]) <= 0.005
     assert dp["soc_corrected_l_per_100km"] < rule["soc_corrected_l_per_100km"]
 
 
@@ -87,16 +180,83 @@ def test_a_cold_engine_is_held_on_and_every_controller_uses_it():
 
 
 def test_benchmark_json(capsys):
-    assert main(["benchmark", "--controllers", "rule", "--cycles", SHORT, "--json"]) == 0
+    assert main(["benchmark", "--controllers", "rule", "--cycles", SHORT, "--json", "--quiet"]) == 0
     rows = json.loads(capsys.readouterr().out)["rows"]
     assert len(rows) == 1
-    assert set(rows[0]) == {"controller", "cycle", "vehicle", "soc_corrected_l_per_100km", "soc_corrected_mpg",
-                            "epa_weighted_mpg",
-                            "fuel_l_per_100km", "mpg", "delta_soc", "engine_on_fraction", "engine_starts",
-                            "battery_power_mean_abs_kw", "pct_of_dp", "wall_time_s", "jerk_rms_mps3",
-                            "wheel_torque_error_rms_frac", "start_torque_dip_max_frac", "battery_limit_excess_max_frac"}
-    assert 0 <= rows[0]["wheel_torque_error_rms_frac"] < 0.05 and rows[0]["battery_limit_excess_max_frac"] < 0.01
-    assert 50 < rows[0]["pct_of_dp"] < 101
+    assert set(rows[0]) == set(ROW_KEYS)
+    r = rows[0]
+    assert 0 <= r["wheel_torque_error_rms_frac"] < 0.05 and r["battery_limit_excess_max_frac"] < 0.01
+    assert 50 < r["pct_of_dp"] <= 100 + DP_TOLERANCE_PCT and r["runs"] == 1 and r["soc_initial"] == 0.6
+
+
+def test_charge_sustaining_is_sae_j1711s_one_percent_of_the_fuel_energy():
+    vehicle, cycle = hev_env.load_vehicle(), hev_env.load_cycle(SHORT)
+    m = dict(hev_env.simulate(vehicle, cycle, "rule", **WARM).metrics)
+    fuel_kj = m["fuel_kg"] * vehicle.engine.fuel_lhv_mj_per_kg * 1e3
+    for share, sustaining in ((0.009, True), (-0.009, True), (0.011, False), (-0.011, False)):
+        m["battery_energy_used_kj"] = share * fuel_kj
+        row = _row(vehicle, cycle, "rule", m, m["fuel_kg"])
+        assert row["charge_sustaining"] is sustaining and row["battery_energy_share"] == pytest.approx(share, rel=1e-9)
+
+
+def test_pooled_runs_give_the_mean_and_the_spread():
+    rows = [{"controller": "ppo:a", "cycle": "c", "vehicle": "v", "soc_initial": 0.6, "soc_corrected_mpg": mpg,
+             "pct_of_dp": pct, "engine_starts": starts, "charge_sustaining": cs}
+            for mpg, pct, starts, cs in ((40.0, 95.0, 10, True), (44.0, 99.0, 13, False))]
+    row = _aggregate("ppo:runs/*", rows)
+    assert row["controller"] == "ppo:runs/*" and row["runs"] == 2
+    assert row["soc_corrected_mpg"] == 42.0 and (row["soc_corrected_mpg_min"], row["soc_corrected_mpg_max"]) == (40.0, 44.0)
+    assert row["pct_of_dp"] == 97.0 and (row["pct_of_dp_min"], row["pct_of_dp_max"]) == (95.0, 99.0)
+    assert row["engine_starts"] == 11.5 and row["charge_sustaining"] is False
+
+
+def test_no_controller_beats_the_dp_on_short_cycles():
+    """The yardstick's second promise, on the stop-and-go test from a cold engine and from two
+    other initial SOCs: rule, ECMS and the shipped PPO score at most 100.3 % of the DP to the same
+    final SOC."""
+    rows = run_benchmark(["rule", "ecms", "ppo"], [SHORT], soc_initials=(0.5, 0.7), workers=1)
+    assert len(rows) == 6
+    for r in rows:
+        assert r["pct_of_dp"] is not None and 80.0 < r["pct_of_dp"] <= 100 + DP_TOLERANCE_PCT, r
+
+
+def test_benchmark_flags_what_a_reader_must_know():
+    row = {"charge_sustaining": False, "pct_of_dp": 100.5}
+    assert flags(row) == "not charge-sustaining; ABOVE THE DP"
+    assert flags({"charge_sustaining": True, "pct_of_dp": None}) == "no DP for its final SOC"
+    assert flags({"charge_sustaining": True, "pct_of_dp": 99.0}) == ""
+
+
+def test_benchmark_runs_from_several_socs_and_pools_runs(tmp_path, capsys):
+    """--soc-initial gives a row per SOC; ALGO:PATTERN pools the matching run folders into one
+    row with the mean and the spread; every file written is announced on stderr."""
+    shipped = Path(hev_agents.__file__).parent / SHIPPED_POLICY
+    for seed in (1, 2):
+        shutil.copytree(shipped, tmp_path / f"seed{seed}")
+    out = tmp_path / "out"
+    spec = f"ppo:{tmp_path}/seed*"
+    assert main(["benchmark", "--controllers", f"rule,{spec}", "--cycles", SHORT, "--soc-initial", "0.55,0.65",
+                 "--out", str(out), "--workers", "2"]) == 0
+    err = capsys.readouterr().err
+    for name in ("benchmark.csv", "benchmark.json", "benchmark.png"):
+        assert f"wrote {out / name}" in err and (out / name).stat().st_size > 0
+    rows = json.loads((out / "benchmark.json").read_text())["rows"]
+    assert sorted((r["controller"], r["soc_initial"]) for r in rows) == [
+        (spec, 0.55), (spec, 0.65), ("rule", 0.55), ("rule", 0.65)]
+    pooled = next(r for r in rows if r["controller"] == spec)
+    assert pooled["runs"] == 2 and pooled["pct_of_dp_min"] <= pooled["pct_of_dp"] <= pooled["pct_of_dp_max"]
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--soc-initial", "0.5,high"], "--soc-initial 0.5,high: 'high' is not a number"),
+    (["--soc-initial", "0.3"], "0.3 is outside 0.45-0.75 (the DP's SOC grid"),
+    (["--workers", "0"], "--workers 0: expected a whole number >= 1"),
+    (["--controllers", "rule,ppo:/no/such/runs*"], "no run folder matches '/no/such/runs*'"),
+])
+def test_benchmark_bad_input_is_one_line_and_status_2(capsys, args, message):
+    assert main(["benchmark", "--controllers", "rule", "--cycles", SHORT, *args]) == 2
+    err = capsys.readouterr().err
+    assert message in err and "Traceback" not in err and len(err.strip().splitlines()) == 1
 
 
 def test_benchmark_unknown_controller_is_status_2(capsys):

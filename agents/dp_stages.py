@@ -1,0 +1,196 @@
+"""The dynamic programme's stages on one cycle: what each control costs at each step, from the
+quasi-static model, corrected by what replays in the full plant measured.
+
+A stage is one control step ``k`` and one candidate control ``u`` (engine off, or an engine power
+in power-split or parallel mode, ``CandidateSet``) taken from an engine state (off, running in
+power-split mode, running in parallel mode with the generator brake locked). Its
+fuel and its SOC change come from the quasi-static model (``hev_env.control.quasi_static``), with
+the engine at the temperature the last replay measured at that step (a cold engine's extra
+friction costs fuel), and the battery's current from its terminal power at the SOC. What the
+quasi-static model cannot see - an engine start's crank energy and the time it burns nothing, the
+engine's speed transients, the driver's lag, the battery's RC branch and temperature - is learnt
+from the replays: after each one, every step's measured fuel and SOC change, less the model's for
+the control played, is kept as a correction of that step for the transition class played (from
+one engine state to another: a start, a stop, the generator brake's engagement and release each
+have their own transient). A class not yet played at a step takes the mean correction
+of that class over the steps where it was (a transition's: never better than its prior). Plan and
+replay then agree on the controls played,
+and the next solve prices the others with the nearest measurement the plant gave.
+"""
+
+from __future__ import annotations
+
+import copy
+from typing import NamedTuple
+
+import numpy as np
+
+from hev_env.control import CandidateSet
+from hev_env.control.quasi_static import QuasiStaticModel
+from hev_env.control.warm_up import warm_up_duration_s, warm_up_temperatures_c
+from hev_env.errors import ConfigError
+from hev_env.units import KELVIN
+
+from .dp_kernel import Tables, stage_totals
+
+OFF, SPLIT, PARALLEL = 0, 1, 2  # engine states: stopped, running in power-split mode, in parallel mode
+# transition class = 3 * state before + state after: each has its own transient (a start's crank,
+# the generator brake's engagement with the engine pulled to the locked speed, its release)
+CLASS_NAMES = ("ev", "start", "start_parallel", "stop", "run", "engage", "stop_parallel", "release", "run_parallel")
+START, START_PARALLEL = 1, 2
+# A transition's residual depends on its context (a start at a launch moves fuel into the next
+# steps; one at a cruise does not): where one was not measured it takes the mean of those that
+# were, but never better than its prior (a start costs start_cost_g, a stop nothing, neither gains
+# charge). The plain mean of four starts and one stop, applied everywhere, once made a plan stop
+# and restart the engine 279 times to harvest it.
+STEADY = (0, 4, 8)  # ev, run, run_parallel: their means stand in where they were not played
+DAMPING = 0.5
+
+
+def transition_class(state_before, state_after):
+    """The index into ``CLASS_NAMES`` of each step (arrays broadcast)."""
+    return 3 * np.asarray(state_before, int) + np.asarray(state_after, int)
+
+
+def engine_state(engine_on: bool, last_parallel: bool) -> int:
+    """OFF, SPLIT or PARALLEL: a running engine is in the mode its last command asked for."""
+    return (PARALLEL if last_parallel else SPLIT) if engine_on else OFF
+
+
+class ReplayLog(NamedTuple):
+    """What one replay in the plant did, per control step."""
+
+    control: np.ndarray  # candidate index commanded
+    state: np.ndarray  # the engine state before the step (OFF, SPLIT, PARALLEL)
+    soc: np.ndarray  # SOC before each step, and at the end (n + 1)
+    fuel_kg: np.ndarray
+    engine_temp_c: np.ndarray  # before each step
+    warm_up: np.ndarray  # the low-level control held the engine on to warm it
+
+    @property
+    def total_fuel_kg(self) -> float:
+        return float(self.fuel_kg.sum())
+
+
+class StageModel:
+    """Fuel, battery power and feasibility per step and candidate, and the corrections replays
+    measured (see the module docstring). ``soc_grid`` is the DP's SOC grid."""
+
+    def __init__(self, vehicle, cycle, control_dt_s: float, candidate_levels: int, candidate_min_power_w: float,
+                 soc_grid: np.ndarray, engine_temp_c: float, ambient_temp_c: float, start_fuel_prior_kg: float,
+                 plan_engine_warm: bool = False):
+        self.plan_engine_warm = plan_engine_warm  # a study's switch: price every step with a warm engine
+        self.vehicle, self.cycle, self.dt = vehicle, cycle, float(control_dt_s)
+        self.model = m = QuasiStaticModel(vehicle)
+        self.candidates = CandidateSet.build(m.line.max_power_w, m.has_gen_brake, candidate_levels,
+                                             candidate_min_power_w)
+        self.on_u = self.candidates.engine_on
+        self.state_after = np.where(self.on_u, np.where(self.candidates.parallel, PARALLEL, SPLIT), OFF)
+        self.n = n = int(np.ceil(cycle.duration_s / control_dt_s - 1e-9))
+        t = np.arange(n + 1) * control_dt_s
+        v = cycle.target_speed(t)
+        g = np.interp(t, cycle.time_s, cycle.grade)
+        self.speed, self.accel, self.grade = 0.5 * (v[:-1] + v[1:]), np.diff(v) / control_dt_s, 0.5 * (g[:-1] + g[1:])
+        self.soc_grid = soc_grid
+        self.discharge_limit_w, self.charge_limit_w = m.power_limits(soc_grid)
+        # before any replay: the engine warms as a controller that keeps it working would warm it
+        wheel_w = np.array([max(m.tractive_power(s, a, gr), 0.0) for s, a, gr in zip(self.speed, self.accel, self.grade)])
+        warm = 0.0 if vehicle.engine.thermal is None else vehicle.engine.thermal.warm_temp_c
+        temps = warm_up_temperatures_c(vehicle, engine_temp_c, ambient_temp_c, wheel_w, self.dt)[:n] \
+            if engine_temp_c < warm else np.full(n, engine_temp_c)
+        held = t[:-1] < warm_up_duration_s(vehicle, engine_temp_c, ambient_temp_c, wheel_w, self.dt)
+        self.fuel_corr_kg = np.zeros((n, len(CLASS_NAMES)))
+        self.soc_corr = np.zeros((n, len(CLASS_NAMES)))
+        self.measured = np.zeros((n, len(CLASS_NAMES)), bool)
+        self.prior_fuel_kg = np.zeros(len(CLASS_NAMES))
+        self.prior_fuel_kg[[START, START_PARALLEL]] = start_fuel_prior_kg  # until a replay measures what a start costs
+        self.fuel_corr_kg[:] = self.prior_fuel_kg
+        self.replays = 0
+        self._grid_battery = m.battery_tables(soc_grid)
+        size = self.candidates.size
+        self._fuel, self._next, self._total = np.empty((3, size)), np.empty((3, size)), np.empty((3, size))
+        self._ok = np.empty(size, np.bool_)
+        self._tabulate(temps, held)
+
+    def copy(self) -> "StageModel":
+        """An independent copy of the tables and corrections (the model is shared)."""
+        other = copy.copy(self)
+        for name, value in vars(self).items():
+            if isinstance(value, np.ndarray):
+                setattr(other, name, value.copy())
+        other._tables = None
+        return other
+
+    def _tabulate(self, engine_temp_c: np.ndarray, held_on: np.ndarray) -> None:
+        """The model's fuel [kg per step], battery power [W] and feasibility per step and control."""
+        m, c, n = self.model, self.candidates, self.n
+        self._tables = None
+        self.engine_temp_c, self.held_on = np.asarray(engine_temp_c, float), np.asarray(held_on, bool)
+        self.fuel_kg = np.empty((n, c.size))
+        self.battery_power_w = np.empty((n, c.size))
+        self.feasible = np.empty((n, c.size), bool)
+        for k in range(n):
+            temp_k = None if self.plan_engine_warm else self.engine_temp_c[k] + KELVIN
+            ev = m.evaluate(self.speed[k], self.accel[k], self.grade[k], c.power_w, c.parallel, engine_temp_k=temp_k)
+            self.fuel_kg[k], self.battery_power_w[k], self.feasible[k] = ev.fuel_kg_s * self.dt, ev.battery_power_w, ev.feasible
+        self.feasible[self.held_on, ~self.on_u] = False  # the low-level control holds a cold engine on
+        if not self.feasible.any(axis=1).all():
+            self._cannot_follow(int(np.flatnonzero(~self.feasible.any(axis=1))[0]))
+
+    def _cannot_follow(self, k: int) -> None:
+        m = self.model
+        wheel_kw = m.tractive_power(self.speed[k], self.accel[k], self.grade[k]) / 1e3
+        reason = "the engine is held on to warm up" if self.held_on[k] and wheel_kw < 0 else (
+            f"it asks {wheel_kw:.0f} kW at the wheels ({self.speed[k]:.1f} m/s, {self.accel[k]:+.2f} m/s^2), "
+            "more than the engine, the machines and the battery give together")
+        raise ConfigError(f"dp: cycle {self.cycle.name!r} cannot be followed at t = {k * self.dt:g}-{(k + 1) * self.dt:g} s: "
+                          f"{reason}; the DP plans only cycles the vehicle can drive")
+
+    def tables(self) -> Tables:
+        """The stage tables as the compiled kernels take them (``dp_kernel.Tables``)."""
+        if self._tables is None:
+            self._tables = Tables(self.fuel_kg, self.battery_power_w, self.feasible, self.fuel_corr_kg,
+                                  self.soc_corr, self.state_after, self.soc_grid, *self._grid_battery,
+                                  self.discharge_limit_w, self.charge_limit_w, self.model.capacity_ah,
+                                  self.model.coulombic_efficiency, self.dt, self.full_soc)
+        return self._tables
+
+    @property
+    def full_soc(self) -> float:
+        """The grid's lowest SOC at which the battery takes no charge (inf: none)."""
+        full = np.flatnonzero(self.charge_limit_w <= 0.0)
+        return float(self.soc_grid[full[0]]) if full.size else np.inf
+
+    def stage(self, k: int, soc: float, next_cost: np.ndarray):
+        """Every control's stage from ``soc`` at step ``k`` from each engine state (rows OFF,
+        SPLIT, PARALLEL): (fuel [kg], next SOC, fuel + cost-to-go ``next_cost``, within the
+        limits); the arrays are scratch, overwritten by the next call."""
+        stage_totals(self.tables(), next_cost, k, float(soc), self._fuel, self._next, self._total, self._ok)
+        return self._fuel, self._next, self._total, self._ok
+
+    def learn(self, log: ReplayLog) -> None:
+        """Take a replay's temperatures and warm-up, and its residuals as the corrections (half
+        way towards a new measurement of a stage measured before, so that plans that alternate
+        settle)."""
+        self._tabulate(log.engine_temp_c, log.warm_up)
+        cls = transition_class(log.state, self.state_after[log.control])
+        dummy = np.zeros((self.soc_grid.size, 3))
+        for k, (u, c) in enumerate(zip(log.control, cls)):
+            e = int(log.state[k])
+            fuel, nxt, _, _ = self.stage(k, log.soc[k], dummy)
+            model_fuel = fuel[e, u] - self.fuel_corr_kg[k, c]
+            model_dsoc = nxt[e, u] - self.soc_corr[k, c] - log.soc[k]
+            w = DAMPING if self.measured[k, c] else 1.0
+            self.fuel_corr_kg[k, c] += w * (log.fuel_kg[k] - model_fuel - self.fuel_corr_kg[k, c])
+            if nxt[e, u] < max(log.soc[k], self.full_soc):  # (at the full SOC the model's change is capped: unknown)
+                self.soc_corr[k, c] += w * ((log.soc[k + 1] - log.soc[k]) - model_dsoc - self.soc_corr[k, c])
+            self.measured[k, c] = True
+        for c in range(len(CLASS_NAMES)):  # where a class was not played yet: its mean where it was ...
+            seen = self.measured[:, c]
+            if seen.any():
+                fuel, soc = self.fuel_corr_kg[seen, c].mean(), self.soc_corr[seen, c].mean()
+                if c not in STEADY:  # ... a transition's never better than its prior
+                    fuel, soc = max(fuel, self.prior_fuel_kg[c]), min(soc, 0.0)
+                self.fuel_corr_kg[~seen, c] = fuel
+                self.soc_corr[~seen, c] = soc
+        self.replays += 1
