@@ -300,23 +300,8 @@ def simulate_measured(measured: Trace, vehicle, cycle=None, controller="rule", c
 
 
 def plot_signal(signal: str, unit: str, t, measured, simulated, row: dict, path: str | Path) -> None:
-    """Simulated and measured against time; d against the measured value with its fitted line."""
-    from matplotlib.figure import Figure
+    """Simulated and measured against time; d against the measured value with its fitted line; the
+    row's statistics in the title (``plotting.figure_of_signal``)."""
+    from .plotting import figure_of_signal
 
-    fig = Figure(figsize=(11, 4), constrained_layout=True)
-    left, right = fig.subplots(1, 2, gridspec_kw={"width_ratios": [2, 1]})
-    left.plot(t, measured, label="measured", lw=1)
-    left.plot(t, simulated, label="simulated", lw=1)
-    left.set_xlabel("time (s)")
-    left.set_ylabel(f"{signal} ({unit})")
-    left.legend(loc="upper right", fontsize=8)
-    d = measured - simulated
-    right.plot(measured, d, ".", ms=2, alpha=0.5)
-    if np.isfinite(row["slope"]) and measured.size:
-        xs = np.array([measured.min(), measured.max()])
-        right.plot(xs, row["slope"] * xs + row["offset"], "r-", lw=1.5,
-                   label=f"d = {row['slope']:.3g} x + {row['offset']:.3g}")
-        right.legend(fontsize=8)
-    right.set_xlabel(f"measured ({unit})")
-    right.set_ylabel(f"d = measured - simulated ({unit})")
-    fig.savefig(path, dpi=100, format="png")
+    figure_of_signal(signal, unit, t, measured, simulated, row).savefig(path, dpi=100, format="png")

@@ -144,8 +144,8 @@ class PowerSplitHEVEnv(gym.Env):
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
       of ``power_levels`` engine powers per mode; ``action_min_power_w``: the least power a
       running engine is asked for under the Box space.
-    * ``render_mode``: ``"rgb_array"`` returns a frame of the Fig. 12-style plot of the episode so
-      far; ``"human"`` shows it in a window.
+    * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
+      episode so far; ``"human"`` shows it in a window.
 
     ## Version History
 
