@@ -12,6 +12,7 @@ import argparse
 import json
 import math
 import sys
+import warnings
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
@@ -297,9 +298,32 @@ def cmd_train(args) -> int:
     except KeyboardInterrupt:
         return 130
     if not args.quiet:
-        written = [name for name in ("policy.json", "eval.csv", "best/policy.json") if (path / name).exists()]
+        written = [name for name in ("policy.json", "best/policy.json") if (path / name).exists()]
         print(f"trained {args.algo} in {path}: {', '.join(written)}; use it as --controller {args.algo}:{path}")
+        print(_evaluation_note(path))
     return 0
+
+
+def _evaluation_note(run: Path) -> str:
+    """What the run's eval.csv holds, or why there is none."""
+    from hev_env.yaml_files import read_yaml_file
+
+    params = read_yaml_file(run / "config.yaml", "run configuration")
+    params = params if isinstance(params, dict) else {}
+    try:
+        steps = int(json.loads((run / "checkpoint" / "state.json").read_text())["num_timesteps"])
+    except (OSError, ValueError, KeyError, TypeError):
+        steps = int(params.get("total_timesteps") or 0)
+    freq = int(params.get("eval_freq", 50000))
+    if (run / "eval.csv").is_file():
+        when = (f"every {freq} steps and at the end" if steps >= freq else
+                f"at the end only: the run's {steps} steps are fewer than eval_freq {freq}")
+        return f"  evaluation: {run / 'eval.csv'} ({when})"
+    if not (params.get("eval_cycles") or params.get("validation_cycles")):
+        return "  no evaluation: the configuration has no eval_cycles or validation_cycles"
+    if steps < freq:
+        return f"  no evaluation ran: the run's {steps} steps are fewer than eval_freq {freq}"
+    return f"  no evaluation: {run / 'eval.csv'} is missing"
 
 
 def cmd_export_policy(args) -> int:
@@ -344,11 +368,21 @@ CONTROLLER_HELP = ("supervisory controller: rule, ecms, dp, ppo (the shipped pol
                    "sac:PATH, td3:PATH; rule:FILE and ecms:FILE take a parameter file")
 
 
-def build_parser() -> argparse.ArgumentParser:
-    import hev_env
+def _version() -> str:
+    """The installed distribution's version (the package's own when it is not installed)."""
+    from importlib.metadata import PackageNotFoundError, version
 
+    try:
+        return version("hev_env")
+    except PackageNotFoundError:
+        import hev_env
+
+        return hev_env.__version__
+
+
+def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="hev", description="Power-split hybrid vehicle simulation (hev_env).")
-    parser.add_argument("--version", action="version", version=f"hev_env {hev_env.__version__}")
+    parser.add_argument("--version", action="version", version=f"hev_env {_version()}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     sim = sub.add_parser("simulate", help="drive a vehicle over a cycle with a supervisory controller")
@@ -431,11 +465,27 @@ def _say_if_compiling(args) -> None:
     """The first run in a fresh environment compiles the plant: say so rather than sit silent."""
     from hev_env.plant._jit import compiles_first
 
+    if args.command == "validate" and args.simulated:  # two traces compared: nothing to compile
+        return
     if args.command in COMPILING_COMMANDS and not getattr(args, "quiet", False) and compiles_first():
         print("hev: compiling the plant, once, about 20 s (later runs start in a second)", file=sys.stderr, flush=True)
 
 
+def _format_warning(message, category, filename, lineno, line=None):
+    """The project's own warnings as one ``hev: warning:`` line; other libraries' as Python has them."""
+    import hev_env
+
+    own = (str(Path(__file__).resolve().parent), str(Path(hev_env.__file__).resolve().parent))
+    if str(Path(filename).resolve()).startswith(own):
+        return f"hev: warning: {message}\n"
+    return _python_format_warning(message, category, filename, lineno, line)
+
+
+_python_format_warning = warnings.formatwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    previous, warnings.formatwarning = warnings.formatwarning, _format_warning
     try:
         args = build_parser().parse_args(argv)
         _say_if_compiling(args)
@@ -446,6 +496,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("hev: interrupted", file=sys.stderr)
         return 130
+    finally:
+        warnings.formatwarning = previous
 
 
 if __name__ == "__main__":

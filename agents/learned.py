@@ -14,6 +14,7 @@ is loaded through stable-baselines3 after a warning; ``hev export-policy`` conve
 
 from __future__ import annotations
 
+import json
 import warnings
 from importlib import resources
 from pathlib import Path
@@ -30,18 +31,36 @@ SHIPPED_POLICY = "policies/ppo_escape_hybrid_2005"
 ALGOS = ("ppo", "sac", "td3")
 
 
+_CHECKPOINT_NOTICES: set[str] = set()  # run folders already announced as driven from their checkpoint
+
+
 def find_policy(path: str | Path) -> Path:
-    """The policy folder of ``path``: itself, or (for a run stopped before its end) its last
-    checkpoint. Raises ConfigError naming what was looked for."""
+    """The policy folder of ``path`` (a folder, or its ``policy.json``): itself, or for a run
+    stopped before its end its last checkpoint, said once per folder with a UserWarning. Raises
+    ConfigError naming what was looked for."""
     path = Path(path)
+    if path.is_file() and path.name == POLICY_FILE:
+        path = path.parent
     if not path.exists():
         raise ConfigError(f"{path}: no such policy folder")
     if (path / POLICY_FILE).is_file():
         return path
     if (path / "checkpoint" / POLICY_FILE).is_file():
-        warnings.warn(f"{path}: no final policy (the run did not finish); using its last checkpoint", stacklevel=3)
+        key = str(path.resolve())
+        if key not in _CHECKPOINT_NOTICES:  # a benchmark builds each controller more than once
+            _CHECKPOINT_NOTICES.add(key)
+            warnings.warn(f"{path}: no final policy (the run did not finish); using its last checkpoint, "
+                          f"{path / 'checkpoint'} ({_timesteps(path / 'checkpoint')})", stacklevel=3)
         return path / "checkpoint"
-    raise ConfigError(f"{path}: no {POLICY_FILE} here or in {path / 'checkpoint'}")
+    raise ConfigError(f"{path}: no trained policy: looked for {path / POLICY_FILE} (a finished run) and "
+                      f"{path / 'checkpoint' / POLICY_FILE} (an interrupted one); neither is there")
+
+
+def _timesteps(folder: Path) -> str:
+    try:
+        return f"{int(json.loads((folder / POLICY_FILE).read_text())['timesteps'])} steps"
+    except (OSError, ValueError, KeyError, TypeError):
+        return "steps unknown"
 
 
 class LearnedController(SupervisoryController):

@@ -113,6 +113,21 @@ def check_hyperparams(algo: str, params: dict, source: str) -> None:
                               f"{did_you_mean(key, env_args)} (allowed: {', '.join(sorted(env_args))})")
 
 
+def check_environment(params: dict) -> None:
+    """Build the run's environment once here, and read its evaluation cycles: an unknown vehicle
+    or cycle (``--vehicle``, ``--cycle``, ``env_kwargs``) is one ConfigError before the run starts,
+    not a traceback from each worker process."""
+    from hev_env.envs import PowerSplitHEVEnv
+
+    PowerSplitHEVEnv(**(params.get("env_kwargs") or {})).close()
+    for key in ("eval_cycles", "validation_cycles"):
+        for name in params.get(key) or []:
+            try:
+                hev_env.load_cycle(name)
+            except ConfigError as exc:
+                raise ConfigError(f"{key}: {exc}") from None
+
+
 def load_hyperparams(algo: str, config: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> dict:
     """The shipped section of ``algo``, the ``config`` file's section merged over it, then
     ``overrides`` (None values ignored)."""
@@ -419,6 +434,7 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
     params = load_hyperparams(algo, config, overrides)
     params["algo"], params["seed"] = algo, seed
     _check_cycles(params)
+    check_environment(params)
     write_text_atomic(out / "config.yaml", yaml.safe_dump(params, sort_keys=False))
     return params
 

@@ -25,8 +25,8 @@ list its placeholders; this script keeps only the measured region and states eve
   MG2 and MG1 torque and loss by their peak torque over the source's 200 N m.
 """
 
+import argparse
 import json
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -151,5 +151,14 @@ def main(name):
         print(f"    loss_w: {flow(loss)}")
 
 
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(
+        description="Print the engine and machine map blocks (YAML) of a shipped vehicle file, derived from the "
+                    "public 2010 Prius maps in scripts/data/prius_2010_public_maps.json (see the module docstring).")
+    parser.add_argument("vehicle", nargs="?", default="prius_2010", choices=sorted(MACHINE_SCALES),
+                        help="the vehicle whose maps to print (default prius_2010)")
+    return parser.parse_args(argv)
+
+
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "prius_2010")
+    main(parse_args().vehicle)

@@ -1,6 +1,7 @@
 """The hev command line: output forms, files, and one-line errors with status 2."""
 
 import json
+import re
 import subprocess
 import sys
 
@@ -31,7 +32,11 @@ def test_out_writes_trace_metrics_and_figure(tmp_path, capsys):
 
 def test_summary_and_cycles_list(capsys):
     assert main(["simulate", "--cycle", "stop_and_go", "--set", "vehicle.test_mass_kg=1900"]) == 0
-    assert "mpg SOC-corrected" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "mpg SOC-corrected" in out
+    count, noun = re.search(r"of the time, (\d+) (starts?)\n", out).groups()
+    assert (count == "1") == (noun == "start"), out  # "1 start", "3 starts"
+    assert "np.float64" not in out
     assert main(["cycles"]) == 0
     assert "ftp75" in capsys.readouterr().out
 
@@ -92,3 +97,84 @@ def test_compiles_first_looks_for_cached_code(tmp_path, monkeypatch):
     (tmp_path / "plant_x").mkdir()
     (tmp_path / "plant_x" / "core.plant_step-1.py311.nbi").write_bytes(b"")
     assert not _jit.compiles_first()
+
+
+@pytest.mark.parametrize("argv", [
+    ["simulate"], ["validate", "--measured", "m.csv"], ["benchmark"], ["train"],
+])
+def test_every_command_that_compiles_announces_it(argv, monkeypatch, capsys):
+    from hev_agents.cli import _say_if_compiling, build_parser
+    from hev_env.plant import _jit
+
+    monkeypatch.setattr(_jit, "compiles_first", lambda: True)
+    _say_if_compiling(build_parser().parse_args(argv))
+    assert "compiling the plant" in capsys.readouterr().err
+    _say_if_compiling(build_parser().parse_args([*argv, "--quiet"] if argv[0] != "validate" else
+                                                [*argv, "--simulated", "s.csv"]))  # quiet, or nothing to compile
+    assert capsys.readouterr().err == ""
+    monkeypatch.setattr(_jit, "compiles_first", lambda: False)
+    _say_if_compiling(build_parser().parse_args(argv))
+    assert capsys.readouterr().err == ""
+
+
+def _help(argv, capsys) -> str:
+    with pytest.raises(SystemExit) as info:
+        main([*argv, "--help"])
+    assert info.value.code == 0
+    return " ".join(capsys.readouterr().out.split())  # argparse's line wrapping undone
+
+
+def test_help_texts(capsys):
+    train = _help(["train"], capsys)
+    assert "--algo {ppo,sac,td3} the algorithm" in train
+    assert "--seed SEED seed of the run" in train and "--quiet no progress bar or summary" in train
+    assert "--vehicle VEHICLE the vehicle to train on" in train and "--cycle CYCLE train on this one cycle" in train
+    for command in ("simulate", "validate"):
+        assert "ppo:PATH, sac:PATH, td3:PATH" in _help([command], capsys)
+    assert "ppo:PATH, sac:PATH, td3:PATH" in _help(["benchmark"], capsys)
+    validate = _help(["validate"], capsys)
+    assert "without it the vehicle is simulated driving the measured speed (or --cycle) --vehicle" in validate
+
+
+def test_version_is_the_installed_distributions(capsys):
+    from importlib.metadata import version
+
+    with pytest.raises(SystemExit) as info:
+        main(["--version"])
+    assert info.value.code == 0
+    assert capsys.readouterr().out == f"hev_env {version('hev_env')}\n"
+
+
+def test_make_vehicle_maps_has_usage():
+    from pathlib import Path
+
+    script = Path(__file__).resolve().parent.parent / "scripts" / "make_vehicle_maps.py"
+    done = subprocess.run([sys.executable, str(script), "--help"], capture_output=True, text=True)
+    assert done.returncode == 0 and done.stdout.startswith("usage:") and "prius_2010" in done.stdout
+    bad = subprocess.run([sys.executable, str(script), "escape_hybrid"], capture_output=True, text=True)
+    assert bad.returncode == 2 and "invalid choice: 'escape_hybrid'" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def _run_folder(folder, steps: int, eval_freq: int, eval_cycles, evaluated: bool):
+    folder.mkdir()
+    (folder / "config.yaml").write_text(json.dumps({"algo": "ppo", "total_timesteps": steps, "eval_freq": eval_freq,
+                                                    "eval_cycles": eval_cycles, "validation_cycles": []}))
+    (folder / "checkpoint").mkdir()
+    (folder / "checkpoint" / "state.json").write_text(json.dumps({"num_timesteps": steps, "n_updates": 1}))
+    if evaluated:
+        (folder / "eval.csv").write_text("timesteps,cycle\n")
+    return folder
+
+
+@pytest.mark.parametrize("steps, freq, cycles, evaluated, words", [
+    (128, 50000, ["hwfet"], True, ["eval.csv", "at the end only", "128 steps", "eval_freq 50000"]),
+    (60000, 50000, ["hwfet"], True, ["eval.csv", "every 50000 steps and at the end"]),
+    (128, 50000, ["hwfet"], False, ["no evaluation ran", "128 steps", "eval_freq 50000"]),
+    (128, 50000, [], False, ["no evaluation", "no eval_cycles or validation_cycles"]),
+])
+def test_the_train_summary_says_what_was_evaluated(tmp_path, steps, freq, cycles, evaluated, words):
+    from hev_agents.cli import _evaluation_note
+
+    note = _evaluation_note(_run_folder(tmp_path / "run", steps, freq, cycles, evaluated))
+    assert all(w in note for w in words), note
+    assert ("eval.csv (" in note) == evaluated

@@ -81,6 +81,8 @@ def test_a_config_file_is_merged_over_the_shipped_settings(tmp_path):
     ("ppo:\n  total_timesteps: 0\n", ["total_timesteps = 0"]),
     ("sac:\n  n_steps: 64\n", ["no 'ppo' section"]),
     ("ppo: [1, 2]\n", ["must be a mapping"]),
+    ("ppo:\n  env_kwargs: {vehicle: prius_2011}\n", ["unknown vehicle 'prius_2011'", "prius_2010"]),
+    ("ppo:\n  eval_cycles: [ftp57]\n", ["eval_cycles", "unknown cycle 'ftp57'", "ftp75"]),
 ])
 def test_bad_hyperparameters_are_refused_before_training(tmp_path, text, words):
     config = tmp_path / "bad.yml"
@@ -89,6 +91,55 @@ def test_bad_hyperparameters_are_refused_before_training(tmp_path, text, words):
         train("ppo", tmp_path / "x", config=config, progress=False)
     assert all(w in str(info.value) for w in words), str(info.value)
     assert not (tmp_path / "x" / "config.yaml").exists()
+
+
+def test_nested_settings_merge_key_by_key(tmp_path):
+    shipped = load_hyperparams("ppo")
+    config = tmp_path / "mine.yml"
+    config.write_text("ppo:\n  policy_kwargs: {net_arch: [32, 32]}\n  env_kwargs: {reward_weights: {soc: 300.0}}\n")
+    mine = load_hyperparams("ppo", config, {"env_kwargs": {"vehicle": "prius_2010"}})  # what --vehicle gives
+    assert mine["policy_kwargs"] == {**shipped["policy_kwargs"], "net_arch": [32, 32]}  # log_std_init kept
+    assert mine["env_kwargs"]["reward_weights"] == {**shipped["env_kwargs"]["reward_weights"], "soc": 300.0}
+    assert mine["env_kwargs"]["vehicle"] == "prius_2010"
+    assert mine["env_kwargs"]["randomize"] == shipped["env_kwargs"]["randomize"]
+
+
+def test_cli_names_a_misspelt_hyperparameter_in_one_line(tmp_path, capsys):
+    config = tmp_path / "my.yml"
+    config.write_text("ppo:\n  n_step: 64\n")
+    assert main(["train", "--config", str(config), "--out", str(tmp_path / "x"), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("hev: error:"), err
+    assert all(w in err[0] for w in (str(config), "ppo.n_step", "did you mean 'n_steps'"))
+
+
+@pytest.mark.parametrize("option, words", [
+    (["--vehicle", "prius_2011"], ["unknown vehicle 'prius_2011'", "prius_2010"]),
+    (["--cycle", "ftp57"], ["unknown cycle 'ftp57'", "did you mean 'ftp75'"]),
+])
+def test_cli_refuses_an_unknown_vehicle_or_cycle_before_training(tmp_path, capsys, option, words):
+    assert main(["train", "--out", str(tmp_path / "t"), "--quiet", *option]) == 2  # two envs: worker processes
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and all(w in err[0] for w in words), err
+    assert not (tmp_path / "t" / "config.yaml").exists()
+
+
+def test_cli_trains_on_a_vehicle_and_cycle_and_says_what_was_evaluated(tmp_path, capsys):
+    import yaml
+
+    config = tmp_path / "hp.yml"
+    config.write_text("ppo:\n  n_steps: 64\n  batch_size: 64\n  n_epochs: 1\n  n_envs: 1\n  eval_cycles: []\n"
+                      "  validation_cycles: []\n")
+    out = tmp_path / "p"
+    assert main(["train", "--config", str(config), "--vehicle", "prius_2010", "--cycle", "stop_and_go",
+                 "--timesteps", "64", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "eval.csv" not in printed and "no evaluation: the configuration has no eval_cycles" in printed
+    params = yaml.safe_load((out / "config.yaml").read_text())
+    kwargs = params["env_kwargs"]
+    assert kwargs["vehicle"] == "prius_2010" and kwargs["cycle"] == "stop_and_go"
+    assert kwargs["reward_weights"] == load_hyperparams("ppo")["env_kwargs"]["reward_weights"]  # the rest kept
+    assert json.loads((out / "policy.json").read_text())["vehicle"] == "prius_2010"
 
 
 @pytest.mark.parametrize("option", [["--timesteps", "0"], ["--timesteps", "-5"], ["--n-envs", "0"]])
@@ -177,8 +228,30 @@ def test_an_interrupted_run_drives_from_its_last_checkpoint(run, tmp_path, capsy
     stopped = tmp_path / "stopped"
     shutil.copytree(run, stopped)
     (stopped / "policy.json").unlink()
-    with pytest.warns(UserWarning, match="last checkpoint"):
+    with pytest.warns(UserWarning, match="last checkpoint") as said:
         assert main(["simulate", "--cycle", "stop_and_go", "--controller", f"ppo:{stopped}", "--json"]) == 0
+        assert main(["simulate", "--cycle", "stop_and_go", "--controller", f"ppo:{stopped}", "--json"]) == 0
+    assert len([w for w in said if "last checkpoint" in str(w.message)]) == 1  # said once
+    # from the command line: one line on stderr
+    other = tmp_path / "other"
+    shutil.copytree(stopped, other)
+    done = subprocess.run([sys.executable, "-m", "hev_agents.cli", "simulate", "--cycle", "stop_and_go", "--controller",
+                           f"ppo:{other}", "--quiet"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    lines = [line for line in done.stderr.splitlines() if "compiling" not in line]
+    assert len(lines) == 1 and lines[0].startswith(f"hev: warning: {other}: no final policy (the run did not finish); "
+                                                   f"using its last checkpoint, {other / 'checkpoint'} ("), done.stderr
+    assert lines[0].endswith(" steps)"), done.stderr
+
+
+def test_a_run_without_any_policy_is_one_clear_error(run, tmp_path, capsys):
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(["simulate", "--cycle", "stop_and_go", "--controller", f"ppo:{empty}"]) == 2
+    err = capsys.readouterr().err
+    assert f"{empty / 'policy.json'} (a finished run) and {empty / 'checkpoint' / 'policy.json'}" in err
+    assert "Traceback" not in err
+    assert main(["simulate", "--cycle", "stop_and_go", "--controller", f"ppo:{run / 'policy.json'}", "--json"]) == 0
 
 
 def test_refuses_to_overwrite_a_run(run):

@@ -105,6 +105,8 @@ def test_reward_is_the_sum_of_its_terms_and_info_is_physical():
         obs, r, term, trunc, info = env.step(np.array([0.5, -1.0], dtype=np.float32))
     assert r == pytest.approx(sum(info["reward_terms"].values()))
     assert info["reward_terms"]["fuel"] == pytest.approx(-info["fuel_g"])
+    assert all(type(v) is float for v in info["reward_terms"].values())  # printed as plain numbers
+    assert "np." not in repr(info["reward_terms"])
     assert info["mode"] in hev_env.plant.MODE_NAMES
     phys = OBS.unscale(obs)
     assert phys[OBS.NAMES.index("soc")] == pytest.approx(info["soc"], abs=1e-6)
