@@ -3,6 +3,8 @@
 import itertools
 import json
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -270,3 +272,15 @@ def test_ecms_does_not_chatter_at_rest_when_the_battery_is_low():
     low = hev_env.simulate("escape_hybrid_2005", SHORT, "ecms", soc_initial=0.42).metrics
     assert low["engine_starts"] <= 7
     assert low["soc_final"] > 0.42
+
+
+def test_the_default_benchmark_needs_neither_torch_nor_stable_baselines3():
+    """The shipped policy is data run in numpy: `hev benchmark` with its default controllers (ppo
+    among them) works where the rl extra is not installed."""
+    code = ("import sys; sys.modules['torch'] = None; sys.modules['stable_baselines3'] = None\n"
+            "from hev_agents.cli import main\n"
+            "sys.exit(main(['benchmark', '--cycles', 'stop_and_go', '--json', '--quiet']))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert done.returncode == 0, done.stderr[-2000:]
+    rows = json.loads(done.stdout)["rows"]
+    assert [r["controller"] for r in rows] == ["rule", "ecms", "dp", "ppo"]
