@@ -236,10 +236,13 @@ def _python_probes() -> list:
         """), "ok"),
         ("plant: a year in one call", _env_script("""
             import signal, threading
-            plant = hev_env.Plant()
+            # standing still on a battery large enough to last the run's first seconds of wall time
+            # (the stock one is empty after 1.6 h of accessories, 0.2 s of compiled plant steps)
+            plant = hev_env.Plant(overrides={"battery.capacity_ah": 200.0})
+            plant.run({}, duration_s=0.01)  # compiled before the timer starts
             threading.Timer(1.0, lambda: signal.raise_signal(signal.SIGINT)).start()
             try:
-                plant.run({"mg2_torque_nm": 10.0}, duration_s=3.15e7, sample_dt_s=1.0)
+                plant.run({}, duration_s=3.15e7, sample_dt_s=1.0)
             except KeyboardInterrupt:
                 print("interrupted")
         """), "ok"),
