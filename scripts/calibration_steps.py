@@ -1,7 +1,8 @@
-"""What each fidelity change moved: the rule-based controller's EPA figures with the changes of
-issue 12 switched on one after the other, on both vehicles (docs/vehicles.md §F4).
+"""What each fidelity change moved: the rule-based controller's EPA figures with the fidelity
+changes (losses, coulombic efficiency, the engine's thermal model, the recalibration) switched on
+one after the other, on both vehicles (docs/vehicles.md §F4).
 
-    python scripts/calibration_steps.py            # a markdown table (about 1 min)
+    python scripts/calibration_steps.py            # a markdown table (5 s with a warm cache)
 
 Every row keeps the rows above it. "FTP" is the FTP-75 as the EPA runs it, bag-weighted and
 SOC-corrected (``epa_weighted_mpg``); without the thermal model every start is warm, so the first
@@ -21,7 +22,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 from make_vehicle_maps import MACHINE_SCALES, machine_losses  # noqa: E402
 
 TARGETS = {"escape_hybrid_2005": (39.6, 39.44), "prius_2010": (71.95, 69.64)}
-BEFORE = {  # the values of the files before issue 12
+BEFORE = {  # the values of the files before the fidelity changes
     "escape_hybrid_2005": {"battery.accessory_power_w": 550.0},
     "prius_2010": {"battery.accessory_power_w": 200.0, "vehicle.frontal_area_m2": 2.40, "vehicle.rolling_coeff": 0.008},
 }

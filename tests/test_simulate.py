@@ -1,7 +1,7 @@
-"""simulate() on the standard cycles: the evidence of the control issue, measured.
+"""simulate() on the standard cycles: the rule-based VSC's evidence, measured.
 
-The fuel-economy figures are the unadjusted values implied by the EPA labels
-(../shared/reference/vehicles.md §E); the calibration is in the README."""
+The fuel-economy figures are EPA's unadjusted values (docs/vehicles.md §E3); the calibration is
+in the README."""
 
 import numpy as np
 import pytest
