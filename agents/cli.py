@@ -321,8 +321,6 @@ def _evaluation_note(run: Path) -> str:
         return f"  evaluation: {run / 'eval.csv'} ({when})"
     if not (params.get("eval_cycles") or params.get("validation_cycles")):
         return "  no evaluation: the configuration has no eval_cycles or validation_cycles"
-    if steps < freq:
-        return f"  no evaluation ran: the run's {steps} steps are fewer than eval_freq {freq}"
     return f"  no evaluation: {run / 'eval.csv'} is missing"
 
 
@@ -471,21 +469,24 @@ def _say_if_compiling(args) -> None:
         print("hev: compiling the plant, once, about 20 s (later runs start in a second)", file=sys.stderr, flush=True)
 
 
-def _format_warning(message, category, filename, lineno, line=None):
-    """The project's own warnings as one ``hev: warning:`` line; other libraries' as Python has them."""
+def _warning_formatter(previous):
+    """A ``warnings.formatwarning`` that prints the project's own warnings as one ``hev: warning:``
+    line and hands the others to ``previous``."""
     import hev_env
 
-    own = (str(Path(__file__).resolve().parent), str(Path(hev_env.__file__).resolve().parent))
-    if str(Path(filename).resolve()).startswith(own):
-        return f"hev: warning: {message}\n"
-    return _python_format_warning(message, category, filename, lineno, line)
+    own = (Path(__file__).resolve().parent, Path(hev_env.__file__).resolve().parent)
 
+    def format_warning(message, category, filename, lineno, line=None):
+        if any(Path(filename).resolve().is_relative_to(folder) for folder in own):
+            return f"hev: warning: {message}\n"
+        return previous(message, category, filename, lineno, line)
 
-_python_format_warning = warnings.formatwarning
+    return format_warning
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    previous, warnings.formatwarning = warnings.formatwarning, _format_warning
+    previous = warnings.formatwarning
+    warnings.formatwarning = _warning_formatter(previous)
     try:
         args = build_parser().parse_args(argv)
         _say_if_compiling(args)

@@ -39,28 +39,40 @@ def find_policy(path: str | Path) -> Path:
     stopped before its end its last checkpoint, said once per folder with a UserWarning. Raises
     ConfigError naming what was looked for."""
     path = Path(path)
-    if path.is_file() and path.name == POLICY_FILE:
+    if path.is_file():
+        if path.name != POLICY_FILE:
+            raise ConfigError(f"{path}: not a policy: give the run folder or its {POLICY_FILE}")
         path = path.parent
     if not path.exists():
         raise ConfigError(f"{path}: no such policy folder")
-    if (path / POLICY_FILE).is_file():
+    final, checkpoint = path / POLICY_FILE, path / "checkpoint" / POLICY_FILE
+    # a finished run that was resumed and then interrupted has a newer checkpoint than its final policy
+    if final.is_file() and not (checkpoint.is_file() and _steps(checkpoint.parent) > _steps(path)):
         return path
-    if (path / "checkpoint" / POLICY_FILE).is_file():
+    if checkpoint.is_file():
         key = str(path.resolve())
         if key not in _CHECKPOINT_NOTICES:  # a benchmark builds each controller more than once
             _CHECKPOINT_NOTICES.add(key)
-            warnings.warn(f"{path}: no final policy (the run did not finish); using its last checkpoint, "
-                          f"{path / 'checkpoint'} ({_timesteps(path / 'checkpoint')})", stacklevel=3)
+            why = "newer than its final policy (the run was resumed)" if final.is_file() else \
+                "no final policy (the run did not finish)"
+            warnings.warn(f"{path}: {why}; using its last checkpoint, {path / 'checkpoint'} "
+                          f"({_timesteps(path / 'checkpoint')})", stacklevel=3)
         return path / "checkpoint"
     raise ConfigError(f"{path}: no trained policy: looked for {path / POLICY_FILE} (a finished run) and "
                       f"{path / 'checkpoint' / POLICY_FILE} (an interrupted one); neither is there")
 
 
-def _timesteps(folder: Path) -> str:
+def _steps(folder: Path) -> int:
+    """The training steps a policy folder's policy.json records (-1: unknown)."""
     try:
-        return f"{int(json.loads((folder / POLICY_FILE).read_text())['timesteps'])} steps"
+        return int(json.loads((folder / POLICY_FILE).read_text())["timesteps"])
     except (OSError, ValueError, KeyError, TypeError):
-        return "steps unknown"
+        return -1
+
+
+def _timesteps(folder: Path) -> str:
+    steps = _steps(folder)
+    return f"{steps} steps" if steps >= 0 else "steps unknown"
 
 
 class LearnedController(SupervisoryController):

@@ -32,6 +32,7 @@ import fcntl
 import inspect
 import json
 import os
+import shutil
 import signal
 import sys
 from contextlib import contextmanager
@@ -425,6 +426,11 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
         params = read_yaml_file(out / "config.yaml", "run configuration")
         if not isinstance(params, dict) or params.get("algo") not in ALGOS:
             raise ConfigError(f"{out / 'config.yaml'}: not the configuration of a run (no algo)")
+        changed = [f"--{k}" for k, v in (("n-envs", overrides.get("n_envs")), ("vehicle/--cycle", overrides.get("env_kwargs")))
+                   if v]
+        if changed:
+            raise ConfigError(f"--resume continues {out} as configured: {', '.join(changed)} cannot change it "
+                              "(start a new --out instead)")
         if overrides.get("total_timesteps"):
             params["total_timesteps"] = int(overrides["total_timesteps"])
         check_hyperparams(params["algo"], params, str(out / "config.yaml"))
@@ -470,8 +476,14 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
     overrides = {"total_timesteps": timesteps, "n_envs": n_envs}
     if env_overrides:
         overrides["env_kwargs"] = dict(env_overrides)
+    created = not out.exists()
     with _locked(out), _sigterm_as_interrupt():
-        params = _run_params(algo, out, config, overrides, seed, resume)
+        try:
+            params = _run_params(algo, out, config, overrides, seed, resume)
+        except ConfigError:
+            if created:  # a refused run leaves nothing behind (the folder held only its lock)
+                shutil.rmtree(out, ignore_errors=True)
+            raise
         with open(out / "command.txt", "a") as f:
             f.write((command or " ".join(sys.argv)) + "\n")
         model, venv = _model(params, out, resume)

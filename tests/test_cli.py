@@ -8,6 +8,7 @@ import sys
 import pandas as pd
 import pytest
 
+import hev_env
 from hev_agents.cli import main
 
 
@@ -143,6 +144,7 @@ def test_version_is_the_installed_distributions(capsys):
         main(["--version"])
     assert info.value.code == 0
     assert capsys.readouterr().out == f"hev_env {version('hev_env')}\n"
+    assert version("hev_env") == hev_env.__version__  # one source (pyproject reads the package's)
 
 
 def test_make_vehicle_maps_has_usage():
@@ -169,7 +171,7 @@ def _run_folder(folder, steps: int, eval_freq: int, eval_cycles, evaluated: bool
 @pytest.mark.parametrize("steps, freq, cycles, evaluated, words", [
     (128, 50000, ["hwfet"], True, ["eval.csv", "at the end only", "128 steps", "eval_freq 50000"]),
     (60000, 50000, ["hwfet"], True, ["eval.csv", "every 50000 steps and at the end"]),
-    (128, 50000, ["hwfet"], False, ["no evaluation ran", "128 steps", "eval_freq 50000"]),
+    (128, 50000, ["hwfet"], False, ["no evaluation", "eval.csv is missing"]),
     (128, 50000, [], False, ["no evaluation", "no eval_cycles or validation_cycles"]),
 ])
 def test_the_train_summary_says_what_was_evaluated(tmp_path, steps, freq, cycles, evaluated, words):

@@ -90,7 +90,7 @@ def test_bad_hyperparameters_are_refused_before_training(tmp_path, text, words):
     with pytest.raises(ConfigError) as info:
         train("ppo", tmp_path / "x", config=config, progress=False)
     assert all(w in str(info.value) for w in words), str(info.value)
-    assert not (tmp_path / "x" / "config.yaml").exists()
+    assert not (tmp_path / "x").exists()  # nothing left behind, not even the folder
 
 
 def test_nested_settings_merge_key_by_key(tmp_path):
@@ -121,7 +121,7 @@ def test_cli_refuses_an_unknown_vehicle_or_cycle_before_training(tmp_path, capsy
     assert main(["train", "--out", str(tmp_path / "t"), "--quiet", *option]) == 2  # two envs: worker processes
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and all(w in err[0] for w in words), err
-    assert not (tmp_path / "t" / "config.yaml").exists()
+    assert not (tmp_path / "t").exists()
 
 
 def test_cli_trains_on_a_vehicle_and_cycle_and_says_what_was_evaluated(tmp_path, capsys):
@@ -308,3 +308,34 @@ def test_a_truncated_checkpoint_is_one_clear_error(run, tmp_path):
     (broken / "checkpoint" / "parameters.pt").write_bytes(data[: len(data) // 3])
     with pytest.raises(ConfigError, match="the checkpoint cannot be read"):
         train("ppo", broken, timesteps=512, resume=True, progress=False)
+
+
+def test_resume_refuses_what_would_change_the_run(tmp_path):
+    folder, config = tmp_path / "run", tmp_path / "short.yml"
+    config.write_text("ppo:\n  n_steps: 32\n  batch_size: 32\n  eval_cycles: []\n  validation_cycles: []\n")
+    train("ppo", folder, config=config, timesteps=64, n_envs=1, progress=False)
+    for kwargs, word in (({"n_envs": 2}, "--n-envs"), ({"env_overrides": {"vehicle": "prius_2010"}}, "--vehicle")):
+        with pytest.raises(ConfigError, match=f"--resume continues .* {word}"):
+            train("ppo", folder, timesteps=128, resume=True, progress=False, **kwargs)
+
+
+def test_a_resumed_run_interrupted_later_drives_its_newer_checkpoint(tmp_path):
+    """A finished run's policy.json is older than the checkpoint a resumed, interrupted run wrote."""
+    import json
+    import warnings
+
+    from hev_agents.learned import find_policy
+
+    folder = tmp_path / "run"
+    (folder / "checkpoint").mkdir(parents=True)
+    (folder / "policy.json").write_text(json.dumps({"timesteps": 1000}))
+    (folder / "checkpoint" / "policy.json").write_text(json.dumps({"timesteps": 3000}))
+    with warnings.catch_warnings(record=True) as seen:
+        warnings.simplefilter("always")
+        assert find_policy(folder) == folder / "checkpoint"
+    assert "newer than its final policy" in str(seen[0].message)
+    (folder / "checkpoint" / "policy.json").write_text(json.dumps({"timesteps": 500}))
+    assert find_policy(folder) == folder
+    (folder / "weights.npz").write_text("")
+    with pytest.raises(ConfigError, match="weights.npz: not a policy"):
+        find_policy(folder / "weights.npz")
