@@ -57,7 +57,7 @@ engine:
     thermostat_full_c: 95
     radiator_conductance_w_per_k: 1500  # EST: the radiator rejects the full-load heat some 20 K above the opening
     warm_temp_c: 87                   # EST: where this thermostat holds the mass at part load (Gen 3 Prius owners log 88-92 C at the sensor, 2nd); the maps are the warm engine's
-    friction_temp_exponent: 3.3       # EST: friction x2.0 at 22 C, from oil viscosity (sqrt of a 0W-20's ratio, 2.8) and CO2MPAS's 2.4-2.5 (MODEL)
+    friction_temp_exponent: 3.3       # EST: friction x1.93 at 22 C (against 87 C), from oil viscosity (sqrt of a 0W-20's ratio, 2.8) and CO2MPAS's 2.4-2.5 (MODEL)
   max_torque:                         # EST: the 2ZR curve shape scaled to 129 lb-ft (175 N m) at 4500 rpm and 133 hp (99.2 kW, 158 N m) at 6000 rpm [docs/vehicles.md §A]
     speed_rpm: [1000, 1500, 2000, 2500, 3000, 3500, 4000, 4500, 5000, 5500, 6000]
     torque_nm: [128, 142, 150, 160, 167, 172, 174, 175, 171, 165, 158]

@@ -55,7 +55,7 @@ engine:
     thermostat_full_c: 95
     radiator_conductance_w_per_k: 1500  # EST: the radiator rejects the full-load heat some 20 K above the opening
     warm_temp_c: 84                   # EST: where this thermostat holds the mass at part load (Gen 3 Prius owners log 88-92 C at the sensor, 2nd); the maps are the warm engine's
-    friction_temp_exponent: 3.3       # EST: friction x2.0 at 22 C, from oil viscosity (sqrt of a 0W-20's ratio, 2.8) and CO2MPAS's 2.4-2.5 (MODEL)
+    friction_temp_exponent: 3.3       # EST: friction x1.88 at 22 C (against 84 C), from oil viscosity (sqrt of a 0W-20's ratio, 2.8) and CO2MPAS's 2.4-2.5 (MODEL)
   max_torque:                         # Engine_2rz_0410.m (MODEL) [docs/vehicles.md §B2]; 0 rpm point dropped
     speed_rpm: [1000, 1200, 1400, 1600, 1800, 2000, 2200, 2400, 2600, 2800, 3000, 3200, 3400, 3600, 3800, 4000, 4200, 4400, 4600, 4800, 5000, 5200]
     torque_nm: [105, 108, 112, 116, 120, 123, 127, 131, 133, 135, 137, 138, 140, 142, 142.5, 143, 141.5, 140, 139, 138, 136, 135]
