@@ -76,7 +76,7 @@ def test_the_soak_is_a_time_jump_that_cools_the_engine_and_battery():
     assert s.k == 1369 and after[hev_env.plant.layout.S.time] == pytest.approx(1369.0)  # the clock skipped it
     t_before = s.rows[s.k - 1, hev_env.control.layout.R.engine_temp_k]  # at the end of bag 2, before parking
     ambient = s.ambient_k
-    expected = hev_env.plant.engine_thermal.soak_temperature(th, t_before, ambient, 600.0)
+    expected = ambient + (t_before - ambient) * np.exp(-600.0 * th.ambient_conductance_w_per_k / th.heat_capacity_j_per_k)
     assert after[hev_env.plant.layout.S.eng_temp] == pytest.approx(expected)
     assert t_before - expected > 2.0  # it cooled
     assert s.inputs().engine_temp_c == pytest.approx(expected - 273.15)

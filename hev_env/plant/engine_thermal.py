@@ -16,6 +16,8 @@ torque plus the extra friction (``engine.engine_step``).
 
 from typing import NamedTuple
 
+import numpy as np
+
 from ._jit import jit
 
 
@@ -52,12 +54,9 @@ def engine_temperature_step(p, temp_k, fuel_power_w, brake_power_w, ambient_k, d
 
 
 def soak_temperature(p: EngineThermalParams, temp_k: float, ambient_k: float, duration_s: float) -> float:
-    """The temperature of a parked engine after ``duration_s`` (1 s steps: the thermostat closes
-    as it cools)."""
+    """The temperature of a parked engine after ``duration_s``: the coolant pump stops with the
+    engine, so the radiator carries no heat and the mass cools through the engine bay alone, an
+    exact exponential (docs/model.md §2.4)."""
     if not p.modelled:
         return temp_k
-    steps = int(round(duration_s))
-    dt = duration_s / max(steps, 1)
-    for _ in range(max(steps, 1)):
-        temp_k -= dt * heat_loss_w(p, temp_k, ambient_k) / p.heat_capacity_j_per_k
-    return temp_k
+    return ambient_k + (temp_k - ambient_k) * np.exp(-duration_s * p.ambient_conductance_w_per_k / p.heat_capacity_j_per_k)

@@ -46,12 +46,15 @@ def test_the_thermostat_holds_the_engine_near_its_opening(thermal):
     assert thermal.thermostat_open_k < temp < thermal.thermostat_full_k
 
 
-def test_a_parked_engine_cools_with_the_engine_bay_time_constant(thermal):
-    """Below the thermostat a parked engine relaxes to ambient as exp(-t G_amb / C)."""
-    ambient, start = 20.0 + KELVIN, 70.0 + KELVIN  # below the opening: the radiator plays no part
+@pytest.mark.parametrize("start_c", [70.0, 92.0])  # below the thermostat's opening, and well open
+def test_a_parked_engine_cools_with_the_engine_bay_time_constant(thermal, start_c):
+    """A parked engine relaxes to ambient as exp(-t G_amb / C), hot or not: its coolant pump stops
+    with it, so the radiator carries nothing even with the thermostat open."""
+    ambient, start = 20.0 + KELVIN, start_c + KELVIN
     tau = thermal.heat_capacity_j_per_k / thermal.ambient_conductance_w_per_k
-    after = soak_temperature(thermal, start, ambient, 600.0)
-    assert after - ambient == pytest.approx((start - ambient) * np.exp(-600.0 / tau), rel=1e-3)
+    for t in (600.0, 3600.0, 86400.0):
+        after = soak_temperature(thermal, start, ambient, t)
+        assert after - ambient == pytest.approx((start - ambient) * np.exp(-t / tau), rel=1e-12)
 
 
 def test_a_cold_engine_has_more_friction_and_burns_the_warm_map_fuel_of_its_combustion_torque(plant):
