@@ -66,20 +66,35 @@ def expand_controllers(specs) -> dict[str, list[str]]:
     return out
 
 
+BACKENDS = ("local", "ray")
+
+
 def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE, overrides=None,
                   soc_initials=(0.6,), controller_options=None, workers: int | None = None,
-                  progress: Callable[[str], None] | None = None) -> list[dict]:
-    """A row per controller, cycle and initial SOC (see ROW_KEYS), the cycles x SOCs in
-    ``workers`` processes (default: one per core, at most one per job); ``controller_options``
-    reach the trained policies' controllers (``trust_policy``); ``progress(message)`` after each
-    job."""
+                  progress: Callable[[str], None] | None = None, backend: str = "local",
+                  address: str | None = None) -> list[dict]:
+    """A row per controller, cycle and initial SOC (see ROW_KEYS). The jobs (cycles x SOCs) run
+    with ``backend="local"`` in ``workers`` processes (default: one per core, at most one per
+    job), or with ``"ray"`` as Ray tasks (``agents/distributed.py``: a local instance, ``address``
+    or ``RAY_ADDRESS``); the rows are the same. ``controller_options`` reach the trained
+    policies' controllers (``trust_policy``); ``progress(message)`` after each job."""
+    if backend not in BACKENDS:
+        raise ConfigError(f"backend {backend!r} is not allowed: expected one of {', '.join(BACKENDS)}")
     vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
     groups = expand_controllers(controllers)
     jobs = [(cycle, float(soc)) for cycle in cycles for soc in soc_initials]
     workers = min(workers or os.cpu_count() or 1, len(jobs))
     args = [(vehicle, cycle, soc, groups, controller_options or {}) for cycle, soc in jobs]
     results = []
-    if workers > 1:
+    if backend == "ray":
+        from .distributed import ray_map
+
+        def done(i):
+            if progress:
+                progress(f"{jobs[i][0]} from SOC {jobs[i][1]:g}")
+
+        results = ray_map(_job, args, address, done)
+    elif workers > 1:
         pool = ProcessPoolExecutor(workers)
         try:
             for (cycle, soc), rows in zip(jobs, pool.map(_job, args)):

@@ -210,6 +210,12 @@ def cmd_benchmark(args) -> int:
     socs = _soc_list(args.soc_initial)
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: expected a whole number >= 1")
+    if args.address and args.backend != "ray":
+        raise UsageError("--address is for --backend ray")
+    if args.backend == "ray":
+        from .distributed import require_ray
+
+        require_ray()  # before any run: one line if Ray is not installed
     for runs in expand_controllers(controllers).values():  # an unknown controller or cycle fails here, before any run
         for name in runs:
             make_controller(name, **_controller_options(args, name))
@@ -219,7 +225,7 @@ def cmd_benchmark(args) -> int:
     progress, done = _progress_reporter(len(cycles) * len(socs), args.quiet)
     try:
         rows = run_benchmark(controllers, cycles, _vehicle(args), soc_initials=socs, controller_options=options,
-                             workers=args.workers, progress=progress)
+                             workers=args.workers, progress=progress, backend=args.backend, address=args.address)
     finally:
         done()
     rows = [{k: r[k] for k in ROW_KEYS} for r in rows]
@@ -419,6 +425,10 @@ def build_parser() -> argparse.ArgumentParser:
                      help="comma-separated names or files (default ftp75,hwfet,stop_and_go,wltc,nedc)")
     ben.add_argument("--soc-initial", default="0.6", help="comma-separated initial SOCs, each run from each (default 0.6)")
     ben.add_argument("--workers", type=int, help="parallel processes over cycles and SOCs (default: one per core)")
+    ben.add_argument("--backend", choices=("local", "ray"), default="local",
+                     help="where the cycle x SOC jobs run: local processes (default) or Ray tasks "
+                          "(a local Ray instance, --address or RAY_ADDRESS; needs the scale extra)")
+    ben.add_argument("--address", help="with --backend ray: the Ray cluster, e.g. ray://head:10001 or auto")
     ben.add_argument("--quiet", action="store_true", help="no progress, warnings or table (with --out: just the files)")
     _add_vehicle_options(ben)
     ben.add_argument("--trust-policy", action="store_true", help=TRUST_HELP)
