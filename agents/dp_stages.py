@@ -37,13 +37,13 @@ OFF, SPLIT, PARALLEL = 0, 1, 2  # engine states: stopped, running in power-split
 # transition class = 3 * state before + state after: each has its own transient (a start's crank,
 # the generator brake's engagement with the engine pulled to the locked speed, its release)
 CLASS_NAMES = ("ev", "start", "start_parallel", "stop", "run", "engage", "stop_parallel", "release", "run_parallel")
-START, START_PARALLEL = 1, 2
-# A transition's residual depends on its context (a start at a launch moves fuel into the next
-# steps; one at a cruise does not): where one was not measured it takes the mean of those that
-# were, but never better than its prior (a start costs start_cost_g, a stop nothing, neither gains
-# charge). The plain mean of four starts and one stop, applied everywhere, once made a plan stop
-# and restart the engine 279 times to harvest it.
-STEADY = (0, 4, 8)  # ev, run, run_parallel: their means stand in where they were not played
+START, START_PARALLEL = CLASS_NAMES.index("start"), CLASS_NAMES.index("start_parallel")
+# Where a class was not played, the mean of where it was stands in. A transition's residual
+# depends on its context (a start at a launch moves fuel into the next steps; one at a cruise does
+# not), so its mean is never taken better than its prior (a start costs start_cost_g, a stop
+# nothing, neither gains charge): the plain mean of four starts and one stop, applied everywhere,
+# once made a plan stop and restart the engine 279 times to harvest it.
+STEADY = tuple(CLASS_NAMES.index(name) for name in ("ev", "run", "run_parallel"))  # the classes that do not switch
 DAMPING = 0.5
 
 
