@@ -229,6 +229,7 @@ def bar_chart(rows, path) -> None:
     """% of DP per cycle and controller, on an axis that resolves 1 %, each bar labelled with its
     percentage and SOC-corrected mpg (one panel per initial SOC)."""
     from matplotlib.figure import Figure
+    from matplotlib.patches import Patch
     from matplotlib.ticker import MultipleLocator
 
     cycles = list(dict.fromkeys(r["cycle"] for r in rows))
@@ -247,7 +248,7 @@ def bar_chart(rows, path) -> None:
                 if r is None or r["pct_of_dp"] is None:
                     continue
                 x = j + i * width
-                ax.bar(x, r["pct_of_dp"] - low, width, bottom=low, color=f"C{i}", label=c if j == 0 else None,
+                ax.bar(x, r["pct_of_dp"] - low, width, bottom=low, color=f"C{i}",
                        hatch=None if r["charge_sustaining"] else "//", edgecolor="black", linewidth=0.4)
                 ax.text(x, r["pct_of_dp"] + 0.15, f"{r['pct_of_dp']:.1f}%\n{r['soc_corrected_mpg']:.1f} mpg",
                         ha="center", va="bottom", fontsize=7)
@@ -258,5 +259,8 @@ def bar_chart(rows, path) -> None:
         ax.axhline(100.0, color="black", linewidth=0.8)
         ax.set_ylabel("% of the DP optimum (fuel, same final SOC)")
         ax.set_title(f"{rows[0]['vehicle']}, initial SOC {soc:.2f} (hatched: not charge-sustaining)")
-        ax.legend(loc="upper right", fontsize=8, ncols=len(controllers))
+        # the legend's own patches: a controller's colour plain, the hatch once for what it means
+        handles = [Patch(facecolor=f"C{i}", edgecolor="black", linewidth=0.4, label=c) for i, c in enumerate(controllers)]
+        handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", linewidth=0.4, label="not charge-sustaining"))
+        ax.legend(handles=handles, loc="upper right", fontsize=8, ncols=len(handles))
     fig.savefig(path, dpi=100, format="png")
