@@ -138,10 +138,9 @@ def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
     sol = base
     if abs(target - base.replay.soc[-1]) > 1e-4:
         sol = solve(vehicle, cycle, soc_initial=base.soc_initial, soc_final=target, start_from=base)
-    miss = target - sol.replay.soc[-1]
-    if abs(miss) > DP_TARGET_MISS:
+    if abs(target - sol.replay.soc[-1]) > DP_TARGET_MISS:
         return None
-    return sol.replay.total_fuel_kg + sol.marginal_fuel_kg_per_soc() * miss
+    return sol.fuel_to(target)
 
 
 def _row(vehicle, cycle, name: str, m: dict, dp_fuel_kg: float | None) -> dict:

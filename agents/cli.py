@@ -424,7 +424,8 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument("--cycles", default="ftp75,hwfet,stop_and_go,wltc,nedc",
                      help="comma-separated names or files (default ftp75,hwfet,stop_and_go,wltc,nedc)")
     ben.add_argument("--soc-initial", default="0.6",
-                     help="comma-separated initial SOCs, each run from each, within 0.45-0.75 (default 0.6)")
+                     help="comma-separated initial SOCs, each run from each, inside the DP's SOC grid with 0.05 to "
+                          "spare (default 0.6)")
     ben.add_argument("--workers", type=int, help="parallel processes over cycles and SOCs (default: one per core)")
     ben.add_argument("--backend", choices=("local", "ray"), default="local",
                      help="where the cycle x SOC jobs run: local processes (default) or Ray tasks "

@@ -38,12 +38,12 @@ def connect(address: str | None = None):
 
 
 def ray_map(fn: Callable[[Any], Any], args: Sequence[Any], address: str | None = None,
-            done: Callable[[int], None] | None = None, num_cpus: float = 1.0) -> list:
-    """``[fn(a) for a in args]``, each call a Ray task of ``num_cpus`` CPUs, the results in the
-    order of ``args``; ``done(i)`` as task ``i`` finishes. A failed task cancels the others and
+            done: Callable[[int], None] | None = None) -> list:
+    """``[fn(a) for a in args]``, each call a Ray task of one CPU, the results in the order of
+    ``args``; ``done(i)`` as task ``i`` finishes. A failed task cancels the others and
     raises its error here."""
     ray = connect(address)
-    remote = ray.remote(num_cpus=num_cpus, max_retries=0)(fn)
+    remote = ray.remote(num_cpus=1, max_retries=0)(fn)
     refs = [remote.remote(a) for a in args]
     index = {ref: i for i, ref in enumerate(refs)}
     results: list = [None] * len(refs)

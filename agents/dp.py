@@ -100,7 +100,6 @@ class DPSolution:
     plan: ReplayLog | None  # the policy run on the corrected stages from the initial SOC
     replay: ReplayLog | None  # the policy's replay in the plant (None: not replayed)
     iterations: list[Iteration] = field(default_factory=list)
-    grid: DPConfig | None = None
     chosen_index: int = 0  # the iteration whose policy this is: the best replay, priced to the target
     run: tuple = ()  # (control step [s], engine and ambient temperature [deg C]) the replays ran with
     learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn
@@ -128,9 +127,20 @@ class DPSolution:
         ocv = float(m.battery_tables(self.soc_initial)[0])
         return accounting.fuel_equivalent_kg(m.vehicle, m.capacity_ah * 3600.0 * ocv)
 
+    def fuel_to(self, target_soc: float) -> float:
+        """The replay's fuel [kg] priced to end at ``target_soc``: a miss is bought (or sold) at
+        the cost-to-go's slope, so that replays a little off their target compare."""
+        return fuel_priced_to(self.replay.total_fuel_kg, self.replay.soc[-1], target_soc,
+                              self.marginal_fuel_kg_per_soc())
+
     def choose(self, k: int, soc: float, state: int) -> int:
         """The policy: the control of least stage cost plus cost-to-go at (``soc``, engine ``state``)."""
         return choose(self.stages, self.cost_to_go, k, soc, state)[0]
+
+
+def fuel_priced_to(fuel_kg: float, soc_final: float, target_soc: float, kg_per_soc: float) -> float:
+    """Fuel that ended at ``soc_final``, priced to ``target_soc``: more fuel for a shortfall."""
+    return fuel_kg + kg_per_soc * (target_soc - soc_final)
 
 
 def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> np.ndarray:
@@ -221,8 +231,7 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
         stages = StageModel(vehicle, cycle, control_dt_s, grid.power_levels, grid.candidate_min_power_w, soc,
                             engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm)
     target = soc_initial if soc_final is None else float(soc_final)
-    solution = DPSolution(stages, None, soc_initial, None, None, [], grid,
-                          run=(control_dt_s, engine_temp_c, ambient_temp_c))
+    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c))
 
     def new_session():
         return DriveSession(vehicle, cycle, control_dt_s=control_dt_s, soc_initial=soc_initial,
@@ -262,7 +271,7 @@ def _score(solution: DPSolution, it: Iteration, target: float) -> tuple[bool, fl
     (its fuel, a miss of the target priced at the cost-to-go's slope) among those whose plan the
     plant confirmed (the plan stays a prediction to trust)."""
     agrees = abs(it.fuel_gap) <= AGREEMENT_FUEL and abs(it.soc_gap) <= AGREEMENT_SOC
-    return not agrees, it.replay_fuel_kg + solution.marginal_fuel_kg_per_soc() * (target - it.replay_soc_final)
+    return not agrees, fuel_priced_to(it.replay_fuel_kg, it.replay_soc_final, target, solution.marginal_fuel_kg_per_soc())
 
 
 def _warm_c(vehicle) -> float:

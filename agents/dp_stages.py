@@ -105,7 +105,6 @@ class StageModel:
         self.prior_fuel_kg = np.zeros(len(CLASS_NAMES))
         self.prior_fuel_kg[[START, START_PARALLEL]] = start_fuel_prior_kg  # until a replay measures what a start costs
         self.fuel_corr_kg[:] = self.prior_fuel_kg
-        self.replays = 0
         self._grid_battery = m.battery_tables(soc_grid)
         size = self.candidates.size
         self._fuel, self._next, self._total = np.empty((3, size)), np.empty((3, size)), np.empty((3, size))
@@ -193,4 +192,3 @@ class StageModel:
                     fuel, soc = max(fuel, self.prior_fuel_kg[c]), min(soc, 0.0)
                 self.fuel_corr_kg[~seen, c] = fuel
                 self.soc_corr[~seen, c] = soc
-        self.replays += 1

@@ -68,7 +68,7 @@ ALGO_CLASSES = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}
 RUN_KEYS = {"policy", "normalize", "n_envs", "total_timesteps", "env_kwargs", "eval_cycles", "validation_cycles",
             "eval_freq", "checkpoint_freq"}
 TRAINING_ONLY_ENV_KWARGS = ("cycle", "training_cycles", "randomize", "soc_initial")  # evaluation: each cycle, as is
-CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the benchmark's criterion)
+CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the selection's own band; the benchmark reports SAE J1711's energy criterion)
 SCHEDULED = ("learning_rate", "clip_range")
 
 

@@ -19,15 +19,15 @@ import hev_env
 from hev_env.cycles import cycle_names
 from hev_env.errors import ConfigError
 
-from hev_agents.dp import load_dp_config, solve
+from hev_agents.dp import AGREEMENT_FUEL, AGREEMENT_SOC, load_dp_config, solve
 
 RANDOM_CYCLES = ("synthetic:1", "synthetic:2", "synthetic:3")
 PARTS = ("agreement", "grid", "temperature", "timing")
 
 
 def agreement(vehicle, cycles, grid) -> None:
-    """Plan against replay of the chosen policy on each cycle, the target being 0.5 % of fuel and
-    0.005 SOC."""
+    """Plan against replay of the chosen policy on each cycle, against the yardstick's agreement
+    target (``dp.AGREEMENT_FUEL``, ``AGREEMENT_SOC``)."""
     print("\n### Plan and replay\n")
     print("| cycle | iterations (chosen) | planned fuel (g) | replay fuel (g) | fuel gap | planned SOC end | replay SOC end | SOC gap | solve (s) |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -43,15 +43,16 @@ def agreement(vehicle, cycles, grid) -> None:
         print(f"| {name} | {len(sol.iterations)} ({sol.chosen_index + 1}) | {it.planned_fuel_kg * 1e3:.1f} | {it.replay_fuel_kg * 1e3:.1f} "
               f"| {it.fuel_gap * 100:+.2f} % | {it.planned_soc_final:.4f} | {it.replay_soc_final:.4f} "
               f"| {it.soc_gap:+.4f} | {sol.solve_time_s:.2f} |", flush=True)
-    print(f"\nworst: fuel {worst_fuel * 100:.2f} % (target 0.5 %), SOC {worst_soc:.4f} (target 0.005)")
+    print(f"\nworst: fuel {worst_fuel * 100:.2f} % (target {AGREEMENT_FUEL * 100:g} %), SOC {worst_soc:.4f} "
+          f"(target {AGREEMENT_SOC:g})")
 
 
 def _replay_fuel_g(vehicle, cycle, grid, **kwargs) -> tuple[float, float, float]:
-    """The replay's fuel [g], its final SOC, and its fuel priced back to the initial SOC [g]
-    (the DP's own marginal value of SOC), so that runs a little off the target compare."""
+    """The replay's fuel [g], its final SOC, and its fuel priced to the initial SOC [g] (the DP's
+    own marginal value of SOC: less for a replay that ended above it), so that runs a little off
+    the target compare."""
     sol = solve(vehicle, cycle, grid=grid, **kwargs)
-    fuel, soc = sol.replay.total_fuel_kg * 1e3, float(sol.replay.soc[-1])
-    return fuel, soc, fuel + sol.marginal_fuel_kg_per_soc() * 1e3 * (soc - sol.soc_initial)
+    return sol.replay.total_fuel_kg * 1e3, float(sol.replay.soc[-1]), sol.fuel_to(sol.soc_initial) * 1e3
 
 
 def grid_study(vehicle, cycles, grid) -> None:

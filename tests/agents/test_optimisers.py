@@ -39,8 +39,9 @@ def test_quasi_static_model_balances_the_powers():
 
 
 def test_quasi_static_model_prices_a_cold_engine_and_the_coulombic_loss():
-    """A cold engine burns more for the same power (its extra friction: 1.88-1.93x the warm map's
-    at 22 C), nothing extra once warm; a charging current stores only its coulombic share."""
+    """A cold engine burns more for the same power (its friction, 1.93x the warm map's at 22 C,
+    adds some 10 % to the brake torque at 15 kW), nothing extra once warm; a charging current
+    stores only its coulombic share."""
     m = QuasiStaticModel(hev_env.load_vehicle())
     powers, par = np.array([15000.0]), np.array([False])
     fuel = [m.evaluate(12.0, 0.0, 0.0, powers, par, engine_temp_k=t + 273.15).fuel_kg_s[0] for t in (22.0, 50.0, 90.0)]
@@ -246,7 +247,9 @@ def test_benchmark_runs_from_several_socs_and_pools_runs(tmp_path, capsys):
     assert sorted((r["controller"], r["soc_initial"]) for r in rows) == [
         (spec, 0.55), (spec, 0.65), ("rule", 0.55), ("rule", 0.65)]
     pooled = next(r for r in rows if r["controller"] == spec)
-    assert pooled["runs"] == 2 and pooled["pct_of_dp_min"] <= pooled["pct_of_dp"] <= pooled["pct_of_dp_max"]
+    # two copies of one policy: their spread is nil and their mean is either run's figure
+    assert pooled["runs"] == 2 and pooled["pct_of_dp_min"] == pooled["pct_of_dp"] == pooled["pct_of_dp_max"]
+    assert 80 < pooled["pct_of_dp"] <= 100 + DP_TOLERANCE_PCT
 
 
 @pytest.mark.parametrize("args, message", [
