@@ -179,6 +179,11 @@ def _aggregate(spec: str, rows: list[dict]) -> dict:
     return out
 
 
+def above_dp(row: dict) -> bool:
+    """The row scores above the DP (beyond rounding)."""
+    return row["pct_of_dp"] is not None and row["pct_of_dp"] > 100.0 + ABOVE_DP_MARGIN
+
+
 def flags(row: dict) -> str:
     """What a reader must know about a row: not charge-sustaining, above the DP, no DP figure."""
     notes = []
@@ -186,7 +191,7 @@ def flags(row: dict) -> str:
         notes.append("not charge-sustaining")
     if row["pct_of_dp"] is None:
         notes.append("no DP for its final SOC")
-    elif row["pct_of_dp"] > 100.0 + ABOVE_DP_MARGIN:
+    elif above_dp(row):
         notes.append("ABOVE THE DP")
     return "; ".join(notes)
 

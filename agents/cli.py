@@ -203,7 +203,7 @@ def cmd_benchmark(args) -> int:
     import hev_env
     from hev_env.control import make_controller
 
-    from .benchmark import ABOVE_DP_MARGIN, ROW_KEYS, bar_chart, expand_controllers, flags, markdown, run_benchmark, to_csv
+    from .benchmark import ROW_KEYS, above_dp, bar_chart, expand_controllers, flags, markdown, run_benchmark, to_csv
 
     controllers = [c.strip() for c in args.controllers.split(",") if c.strip()]
     cycles = [c.strip() for c in args.cycles.split(",") if c.strip()]
@@ -230,7 +230,7 @@ def cmd_benchmark(args) -> int:
         done()
     rows = [{k: r[k] for k in ROW_KEYS} for r in rows]
     for r in rows:
-        if r["pct_of_dp"] is not None and r["pct_of_dp"] > 100.0 + ABOVE_DP_MARGIN and not args.quiet:
+        if above_dp(r) and not args.quiet:
             print(f"hev: warning: {r['controller']} on {r['cycle']} scores {r['pct_of_dp']:.2f} % of the DP: "
                   f"{flags(r)}", file=sys.stderr)
     if args.out:
