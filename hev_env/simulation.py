@@ -16,7 +16,7 @@ import pandas as pd
 from .control import accounting
 from .control import layout as CL
 from .control.drivability import drivability_metrics
-from .control.low_level import WARM_UP_HYSTERESIS_K, warming_up
+from .control.low_level import warming_up
 from .control.loop import _compiled_drive, build_control_params
 from .control.registry import make_controller
 from .control.supervisory import SupervisoryInput
@@ -152,6 +152,10 @@ class DriveSession:
         self._soaks = sorted(cycle.soaks)  # still ahead
         self.control_params, self.tables = build_control_params(vehicle, self.plant.params, self.plant.tables)
         self.control_state = np.zeros(CL.CONTROL_STATE_SIZE)
+        # a run that starts below the warm-up threshold starts warming (the 5 K margin is for a
+        # warm engine that has cooled, docs/model.md §13.2)
+        self.control_state[CL.K.warming] = float(self.engine_temp_initial_c + KELVIN
+                                                 < self.control_params.low_level.warm_up_on_below_k)
         self.rows = np.zeros((self.n_steps * self.rows_per_step, CL.ROW_SIZE))
         self.requests = np.zeros(self.n_steps)
         self.k = 0
@@ -214,14 +218,7 @@ class DriveSession:
             temp_k, engine_temp_k = float(x[PL.S.batt_temp]), float(x[PL.S.eng_temp])
         return SupervisoryInput(k * self.control_dt_s, speed, self._target_on_grid[k], self._target_on_grid[k + 1],
                                 accel, demand, self._grade_on_grid[k], soc, temp_k - KELVIN, dis, chg, engine_on,
-                                engine_speed, locked, engine_temp_k - KELVIN, self._warming_up(k, engine_temp_k))
-
-    def _warming_up(self, k: int, engine_temp_k: float) -> bool:
-        """Whether the low-level control holds the engine on to warm it (before the first step:
-        whether it will)."""
-        if k > 0:
-            return warming_up(self.control_state)
-        return engine_temp_k < self.control_params.low_level.warm_up_on_below_k - WARM_UP_HYSTERESIS_K
+                                engine_speed, locked, engine_temp_k - KELVIN, warming_up(self.control_state))
 
     def step(self, engine_power_w: float, gen_brake: bool) -> StepRecord:
         """Hold the command for one control step; return what it did (its rows, in the columns of

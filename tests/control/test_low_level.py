@@ -3,6 +3,8 @@
 import numpy as np
 import pytest
 
+import hev_env
+
 from hev_env.control.layout import K, OVERRIDE
 from hev_env.control.low_level import MG1_SPEED_MARGIN, engine_speed_window, low_level_step, regen_share
 from hev_env.control.machines import electrical_power, engine_share_at_mg2
@@ -160,3 +162,18 @@ def test_stopping_the_engine_at_speed_is_refused_when_mg1_would_overspeed(rig):
     flags, cmd = step(rig, x, request=0.0, demand=100.0)
     assert flags & OVERRIDE.engine_off_refused and cmd[C.fuel_on] == 1.0
     assert np.isfinite(cmd).all()
+
+
+@pytest.mark.parametrize("vehicle", ["escape_hybrid_2005", "prius_2010"])
+def test_an_engine_that_starts_just_below_its_warm_up_threshold_is_held_on(vehicle):
+    """docs/model.md §13.2: below the threshold the engine is held on; the 5 K margin applies
+    only to a warm engine that has cooled again. Just above it, the engine is free."""
+    from hev_env.simulation import DriveSession
+
+    v = hev_env.load_vehicle(vehicle)
+    threshold = v.control.warm_up_engine_on_below_c
+    below = DriveSession(v, hev_env.load_cycle("stop_and_go"), engine_temp_c=threshold - 2.0)
+    above = DriveSession(v, hev_env.load_cycle("stop_and_go"), engine_temp_c=threshold + 1.0)
+    assert below.inputs().warm_up and not above.inputs().warm_up
+    below.step(0.0, False)  # the controller asks for the engine off: it runs anyway
+    assert below.inputs().engine_on and below.inputs().warm_up
