@@ -26,6 +26,7 @@ import glob
 import io
 import math
 import os
+import multiprocessing
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable
 
@@ -95,7 +96,9 @@ def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE,
 
         results = ray_map(_job, args, address, done)
     elif workers > 1:
-        pool = ProcessPoolExecutor(workers)
+        # forkserver: a worker forked from this process would inherit its OpenMP threads, which do
+        # not survive a fork (hev_env.plant._jit.jit_parallel)
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("forkserver"))
         try:
             for (cycle, soc), rows in zip(jobs, pool.map(_job, args)):
                 results.append(rows)

@@ -300,7 +300,7 @@ def cmd_train(args) -> int:
         env_overrides.update(cycle=args.cycle, training_cycles=[args.cycle])
     try:
         path = train(args.algo, out, args.config, args.timesteps, args.n_envs, args.seed, args.resume, command=command,
-                     progress=not args.quiet, env_overrides=env_overrides)
+                     progress=not args.quiet, env_overrides=env_overrides, vec_env=args.vec_env)
     except KeyboardInterrupt:
         return 130
     if not args.quiet:
@@ -444,7 +444,10 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--vehicle", help="the vehicle to train on (overrides the config's env_kwargs.vehicle)")
     tr.add_argument("--cycle", help="train on this one cycle, a name or file (default: the config's random mix)")
     tr.add_argument("--timesteps", type=int, help="total environment steps (overrides the config)")
-    tr.add_argument("--n-envs", type=int, help="parallel environments (overrides the config)")
+    tr.add_argument("--n-envs", type=int, help="vehicles trained on at once (overrides the config)")
+    tr.add_argument("--vec-env", choices=("batched", "subproc"),
+                    help="batched (the default): the --n-envs vehicles in this process, one compiled call per step; "
+                         "subproc: a process per vehicle (SB3's SubprocVecEnv)")
     tr.add_argument("--seed", type=int, default=0, help="seed of the run: networks, environments, exploration (default 0)")
     tr.add_argument("--out", help="run folder (default runs/ALGO)")
     tr.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")

@@ -16,24 +16,15 @@ SOC in the policy are one computation.
 
 from __future__ import annotations
 
-import os
 from typing import NamedTuple
 
-import numba
 import numpy as np
-from numba import njit, prange
+from numba import prange
 
-from hev_env.plant._jit import CACHE, jit
+from hev_env.plant._jit import jit, jit_parallel
 
-# The recursion's SOC points are independent within a step: the cores share them. GNU OpenMP's
-# threads do not survive a fork (the benchmark's process pool, SB3's subprocess envs), so unless
-# the user chose a layer (NUMBA_THREADING_LAYER), numba takes a fork-safe one: TBB if installed,
-# else its own work queue (which runs one parallel region at a time: a process that solves DPs
-# from several threads at once should set the variable to "tbb" or "omp"). This is set when this
-# module is imported, before the first parallel region of the process.
-if "NUMBA_THREADING_LAYER" not in os.environ:
-    numba.config.THREADING_LAYER = "forksafe"
-jit_parallel = njit(cache=CACHE, error_model="numpy", fastmath=False, parallel=True)
+# The recursion's SOC points are independent within a step: the cores share them
+# (hev_env.plant._jit.jit_parallel says which threading layer runs them).
 
 
 class Tables(NamedTuple):

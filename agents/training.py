@@ -59,14 +59,17 @@ try:
     from stable_baselines3.common.logger import CSVOutputFormat, Logger, TensorBoardOutputFormat
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.utils import get_device
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecNormalize
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv, VecMonitor, VecNormalize
+
+    from .sb3_vec_env import BatchedVecEnv
 except ModuleNotFoundError as exc:
     raise ConfigError(f"training needs stable-baselines3 and torch ({exc.name} is not installed): in the repository, "
                       "pip install torch==2.13.0 -e '.[rl]' (or pip install stable-baselines3 torch)") from None
 
 ALGO_CLASSES = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}
-RUN_KEYS = {"policy", "normalize", "n_envs", "total_timesteps", "env_kwargs", "eval_cycles", "validation_cycles",
-            "eval_freq", "checkpoint_freq"}
+RUN_KEYS = {"policy", "normalize", "n_envs", "vec_env", "total_timesteps", "env_kwargs", "eval_cycles",
+            "validation_cycles", "eval_freq", "checkpoint_freq"}
+VEC_ENVS = ("batched", "subproc")  # n_envs vehicles in one process and one compiled call, or a process each
 TRAINING_ONLY_ENV_KWARGS = ("cycle", "training_cycles", "randomize", "soc_initial")  # evaluation: each cycle, as is
 CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the selection's own band; the benchmark reports SAE J1711's energy criterion)
 SCHEDULED = ("learning_rate", "clip_range")
@@ -102,6 +105,8 @@ def check_hyperparams(algo: str, params: dict, source: str) -> None:
         value = params.get(key)
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
             raise ConfigError(f"{source}: {key} = {value!r} is not allowed: expected a whole number >= 1")
+    if params.get("vec_env", "batched") not in VEC_ENVS:
+        raise ConfigError(f"{source}: vec_env = {params['vec_env']!r} is not allowed: expected one of {', '.join(VEC_ENVS)}")
     env_kwargs = params.get("env_kwargs", {})
     if not isinstance(env_kwargs, dict):
         raise ConfigError(f"{source}: env_kwargs must be a mapping of environment arguments")
@@ -189,6 +194,10 @@ def _make_env_fn(env_kwargs, seed, rank):
 
 def _vec_env(params, seed):
     n = int(params.get("n_envs", 1))
+    if params.get("vec_env", "batched") == "batched":
+        venv = VecMonitor(BatchedVecEnv.make(n, **params.get("env_kwargs", {})))
+        venv.seed(seed)  # vehicle i: seed + i, as the subprocess envs
+        return venv
     fns = [_make_env_fn(params.get("env_kwargs", {}), seed, i) for i in range(n)]
     return SubprocVecEnv(fns) if n > 1 else DummyVecEnv(fns)
 
@@ -433,6 +442,8 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
                               "(start a new --out instead)")
         if overrides.get("total_timesteps"):
             params["total_timesteps"] = int(overrides["total_timesteps"])
+        if overrides.get("vec_env"):  # how the vehicles run, not what the run is
+            params["vec_env"] = overrides["vec_env"]
         check_hyperparams(params["algo"], params, str(out / "config.yaml"))
         return params
     if (out / "checkpoint" / "parameters.pt").exists() or (out / "policy.json").exists():
@@ -465,15 +476,16 @@ def _model(params: dict, out: Path, resume: bool):
 
 def train(algo: str, out: str | Path, config: str | Path | None = None, timesteps: int | None = None,
           n_envs: int | None = None, seed: int = 0, resume: bool = False, command: str = "",
-          progress: bool = True, env_overrides: Mapping[str, Any] | None = None) -> Path:
+          progress: bool = True, env_overrides: Mapping[str, Any] | None = None, vec_env: str | None = None) -> Path:
     """Train (or resume) a run in the folder ``out``; returns the folder (see the module docstring).
 
-    ``env_overrides`` (e.g. ``{"vehicle": "prius_2010"}``) are merged into the config's ``env_kwargs``."""
+    ``env_overrides`` (e.g. ``{"vehicle": "prius_2010"}``) are merged into the config's ``env_kwargs``;
+    ``vec_env`` ("batched", the default, or "subproc") overrides the config's."""
     out = Path(out)
     for name, value in (("timesteps", timesteps), ("n_envs", n_envs)):
         if value is not None and value < 1:
             raise ConfigError(f"--{name.replace('_', '-')} = {value} is not allowed: expected a whole number >= 1")
-    overrides = {"total_timesteps": timesteps, "n_envs": n_envs}
+    overrides = {"total_timesteps": timesteps, "n_envs": n_envs, "vec_env": vec_env}
     if env_overrides:
         overrides["env_kwargs"] = dict(env_overrides)
     created = not out.exists()

@@ -18,7 +18,8 @@ def _register() -> None:
     from .envs import ENV_ID
 
     if ENV_ID not in gymnasium.registry:
-        gymnasium.register(id=ENV_ID, entry_point="hev_env.envs.power_split:PowerSplitHEVEnv")
+        gymnasium.register(id=ENV_ID, entry_point="hev_env.envs.power_split:PowerSplitHEVEnv",
+                           vector_entry_point="hev_env.envs.vector:PowerSplitHEVVectorEnv")
 
 
 _register()

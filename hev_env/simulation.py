@@ -81,15 +81,25 @@ class StepRecord(NamedTuple):
     mode: float  # an index of plant.layout.MODE_NAMES
 
 
-_INPUT_SLOTS = [CL.ROW_NAMES.index(n) for n in (  # the row columns inputs() reads, in its order
-    "speed_mps", "accel_mps2", "demand_power_w", "soc", "battery_temp_k", "battery_discharge_limit_w",
-    "battery_charge_limit_w", "engine_mode", "engine_speed_rad_s", "gen_brake_locked", "engine_temp_k")]
-_RECORD_SLOTS = [CL.ROW_NAMES.index(n) for n in (
+INPUT_SLOTS = [CL.ROW_NAMES.index(n) for n in (  # the row columns inputs_after_step() reads, in its order
+    "speed_mps", "accel_mps2", "demand_power_w", "soc", "battery_discharge_limit_w", "battery_charge_limit_w",
+    "engine_mode", "engine_speed_rad_s", "gen_brake_locked")]
+RECORD_SLOTS = [CL.ROW_NAMES.index(n) for n in (
     "time_s", "speed_mps", "target_speed_mps", "soc", "fuel_kg_step", "battery_chemical_j_step", "engine_starts_step",
     "overrides", "engine_speed_rad_s", "engine_torque_nm", "battery_power_w", "battery_temp_k", "mode")]
 
 
 _SUMMED = [i for i, n in enumerate(StepRecord._fields) if n in ("fuel_kg", "battery_chemical_j", "engine_starts")]
+
+
+def inputs_after_step(time_s, row, battery_temp_k, engine_temp_k, target, target_next, grade, warm_up) -> SupervisoryInput:
+    """The :class:`SupervisoryInput` after a control step, from the ``INPUT_SLOTS`` values of its
+    last row (a list of numbers, or of columns for a batch of vehicles, which gives a
+    SupervisoryInput of arrays). The temperatures come from the state, which a soak since the
+    row has moved."""
+    speed, accel, demand, soc, dis, chg, mode, engine_speed, locked = row
+    return SupervisoryInput(time_s, speed, target, target_next, accel, demand, grade, soc, battery_temp_k - KELVIN,
+                            dis, chg, mode == ENGINE_ON, engine_speed, locked > 0.5, engine_temp_k - KELVIN, warm_up)
 _OVERRIDES = StepRecord._fields.index("overrides")
 
 
@@ -204,21 +214,17 @@ class DriveSession:
         """What the supervisory controller sees before the next step: the state at the end of the
         last one (the power limits as its last plant step saw them)."""
         k = self.k
+        x = self.plant.state
         if k == 0:
-            x = self.plant.state
             speed, accel, demand, soc, temp_k = float(x[PL.S.speed]), float(x[PL.S.accel]), 0.0, float(x[PL.S.soc]), \
                 float(x[PL.S.batt_temp])
             (dis, chg), engine_on, engine_speed, locked = self._initial_limits, False, float(x[PL.S.omega_eng]), False
-            engine_temp_k = float(x[PL.S.eng_temp])
-        else:
-            (speed, accel, demand, soc, temp_k, dis, chg, mode, engine_speed,
-             locked, engine_temp_k) = self.rows[k * self.rows_per_step - 1][_INPUT_SLOTS].tolist()
-            engine_on, locked = mode == ENGINE_ON, locked > 0.5
-            x = self.plant.state  # (a soak since the row moved these)
-            temp_k, engine_temp_k = float(x[PL.S.batt_temp]), float(x[PL.S.eng_temp])
-        return SupervisoryInput(k * self.control_dt_s, speed, self._target_on_grid[k], self._target_on_grid[k + 1],
-                                accel, demand, self._grade_on_grid[k], soc, temp_k - KELVIN, dis, chg, engine_on,
-                                engine_speed, locked, engine_temp_k - KELVIN, warming_up(self.control_state))
+            return SupervisoryInput(0.0, speed, self._target_on_grid[0], self._target_on_grid[1], accel, demand,
+                                    self._grade_on_grid[0], soc, temp_k - KELVIN, dis, chg, engine_on, engine_speed,
+                                    locked, float(x[PL.S.eng_temp]) - KELVIN, warming_up(self.control_state))
+        return inputs_after_step(k * self.control_dt_s, self.rows[k * self.rows_per_step - 1][INPUT_SLOTS].tolist(),
+                                 float(x[PL.S.batt_temp]), float(x[PL.S.eng_temp]), self._target_on_grid[k],
+                                 self._target_on_grid[k + 1], self._grade_on_grid[k], warming_up(self.control_state))
 
     def step(self, engine_power_w: float, gen_brake: bool) -> StepRecord:
         """Hold the command for one control step; return what it did (its rows, in the columns of
@@ -235,9 +241,18 @@ class DriveSession:
         if not ok:
             faulted = rows[np.flatnonzero(rows[:, PL.O.fault] != 0)[0]] if (rows[:, PL.O.fault] != 0).any() else rows[-1]
             raise PlantFault(fault_message(faulted))
+        self.soak_if_due()
+        return self.last_record()
+
+    @property
+    def next_soak_s(self) -> float:
+        """When the cycle's next soak starts (infinity if none is left)."""
+        return self._soaks[0][0] if self._soaks else float("inf")
+
+    def soak_if_due(self) -> None:
+        """Park the car for the soaks that start by now (``k`` control steps in)."""
         while self._soaks and self.time_s >= self._soaks[0][0] - 1e-9:
             self._soak(self._soaks.pop(0)[1])
-        return self.last_record()
 
     def _soak(self, duration_s: float) -> None:
         """The test's soak: the car parked with the engine off for ``duration_s``, as a jump of the
@@ -261,10 +276,10 @@ class DriveSession:
         if self.k == 0:
             return None
         rows = self._rows_of(self.k - 1)
-        record = rows[-1][_RECORD_SLOTS].tolist()
+        record = rows[-1][RECORD_SLOTS].tolist()
         if self.rows_per_step > 1:  # the step's totals, over its rows
             for i in _SUMMED:
-                record[i] = float(rows[:, _RECORD_SLOTS[i]].sum())
+                record[i] = float(rows[:, RECORD_SLOTS[i]].sum())
             record[_OVERRIDES] = float(np.bitwise_or.reduce(rows[:, CL.R.overrides].astype(np.int64)))
         return StepRecord._make(record)
 

@@ -6,9 +6,10 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+from numba import prange
 
 from ..params import Vehicle
-from ..plant._jit import entry_point, jit_alloc, jit_inline
+from ..plant._jit import entry_point, jit_alloc, jit_inline, jit_parallel
 from ..plant.core import operating_limits, plant_step_on
 from ..plant.engine import ENGINE_ON, ENGINE_STARTING
 from ..plant.layout import B, COMMAND_SIZE, E, ENV_SIZE, FAULT, O, OUTPUT_SIZE, S
@@ -226,3 +227,19 @@ def drive_loop(p, cp, tables, x, books, cs, cycle_t, cycle_v, cycle_g, steps, sa
                       cp.drivability)
             sample = Sample(0, 0.0, 0, books[B.battery_chemical])
     return True
+
+
+@jit_parallel
+def drive_batch(ps, cps, tables, x, books, cs, cycle_t, cycle_v, cycle_g, active, steps, dt, power_request,
+                gen_brake_request, mu_road, ambient_k, rows, ok):
+    """One control step of a batch of vehicles, shared among the cores: :func:`drive_loop` for each
+    vehicle ``i`` with ``active[i]``, one row at the end of the step into ``rows[i]``, its return in
+    ``ok[i]``. ``ps``, ``cps``, ``tables`` and the cycle arrays are typed lists, a vehicle each
+    (vehicles may differ in parameters and cycle); the states, books, control states, rows and
+    commands are stacked, vehicle first. Vehicle ``i`` computes exactly what a :class:`DriveSession`
+    of its own computes: the same compiled code on the same numbers."""
+    for j in prange(x.shape[0]):
+        i = np.int64(j)  # prange's index is unsigned; the typed lists take a signed one
+        if active[i]:
+            ok[i] = drive_loop(ps[i], cps[i], tables[i], x[i], books[i], cs[i], cycle_t[i], cycle_v[i], cycle_g[i], steps,
+                               steps, dt, power_request[i], gen_brake_request[i], mu_road[i], ambient_k[i], rows[i])

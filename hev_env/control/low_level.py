@@ -123,9 +123,10 @@ def achievable_engine_power(lp, p, tables, w_eng, w_mot, v_bus):
     return w_eng * min(max_torque(p.engine, tables, w_eng), t_react)
 
 
-def warming_up(cs) -> bool:
-    """Whether the low-level control holds the engine on to warm it up."""
-    return bool(cs[K.warming] > 0.0)
+def warming_up(cs):
+    """Whether the low-level control holds the engine on to warm it up (a bool; for a stack of
+    control states, one vehicle's per row, a bool array)."""
+    return bool(cs[K.warming] > 0.0) if cs.ndim == 1 else cs[:, K.warming] > 0.0
 
 
 @jit

@@ -61,21 +61,56 @@ class ActionMap:
             return cls(max_power_w, has_gen_brake, continuous=False, power_levels=levels)
         return cls(max_power_w, has_gen_brake, min_power_w=min_power_w)
 
+    def _expected(self) -> str:
+        return ("2 finite numbers in [-1, 1]" if self.continuous
+                else f"an integer 0 to {self.power_w.size - 1}")
+
     def command(self, action) -> tuple[float, bool]:
-        """(engine power request [W], generator brake) of an action; ValueError if malformed."""
+        """(engine power request [W], generator brake) of an action; ValueError if malformed.
+        (One action in plain Python: numpy on two numbers would cost the single env more than its
+        plant step's Python; :meth:`commands` is the same mapping over a batch.)"""
         if self.continuous:
             a = np.asarray(action, dtype=np.float64).reshape(-1)
             a0, a1 = (float(a[0]), float(a[1])) if a.shape == (2,) else (np.nan, np.nan)
             if not (np.isfinite(a0) and np.isfinite(a1)):
-                raise ConfigError(f"action = {action!r} is not allowed: expected 2 finite numbers in [-1, 1]")
+                raise ConfigError(f"action = {action!r} is not allowed: expected {self._expected()}")
             if a0 <= 0.0:
                 return 0.0, a1 > 0.0
             return self.min_power_w + min(a0, 1.0) * (self.max_power_w - self.min_power_w), a1 > 0.0
         a = np.asarray(action).reshape(-1)
         if a.size != 1 or not np.issubdtype(a.dtype, np.integer) or not 0 <= int(a[0]) < self.power_w.size:
-            raise ConfigError(f"action = {action!r} is not allowed: expected an integer 0 to {self.power_w.size - 1}")
+            raise ConfigError(f"action = {action!r} is not allowed: expected {self._expected()}")
         k = int(a[0])
         return float(self.power_w[k]), bool(self.gen_brake[k])
+
+    def commands(self, actions, read=None) -> tuple[np.ndarray, np.ndarray]:
+        """The engine power requests [W] and generator brakes of a batch of actions, one per row
+        (``read``: a mask of the rows that count, the others' values are ignored); ConfigError
+        naming the first malformed row."""
+        a = np.asarray(actions)
+        rows = "vehicles" if read is None else len(read)
+        if self.continuous:
+            if a.shape != (a.shape[0] if read is None else rows, 2) or not np.issubdtype(a.dtype, np.number):
+                raise ConfigError(f"actions of shape {a.shape} and type {a.dtype} are not allowed: expected numbers "
+                                  f"of shape ({rows}, 2)")
+            a = a.astype(np.float64, copy=False)
+            bad = ~np.isfinite(a).all(axis=1)
+        else:
+            if a.shape != (a.shape[0] if read is None else rows,) or not np.issubdtype(a.dtype, np.integer):
+                raise ConfigError(f"actions of shape {a.shape} and type {a.dtype} are not allowed: expected integers "
+                                  f"of shape ({rows},)")
+            bad = (a < 0) | (a >= self.power_w.size)
+        if read is not None:
+            bad &= read
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise ConfigError(f"action of vehicle {i} = {a[i].tolist()!r} is not allowed: expected {self._expected()}")
+        if self.continuous:
+            a0 = a[:, 0]
+            power = self.min_power_w + np.minimum(a0, 1.0) * (self.max_power_w - self.min_power_w)
+            return np.where(a0 <= 0.0, 0.0, power), a[:, 1] > 0.0
+        k = a if read is None else np.where(read, a, 0)
+        return self.power_w[k], self.gen_brake[k]
 
     def action(self, command: SupervisoryCommand) -> np.ndarray | int:
         """The action nearest to a supervisory command (an array, or an index when discrete)."""

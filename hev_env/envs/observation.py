@@ -63,8 +63,10 @@ def preview_speeds(cycle, times_s) -> np.ndarray:
 
 def from_inputs(s, cycle, preview=None) -> np.ndarray:
     """The observation of a :class:`~hev_env.control.SupervisoryInput` on a cycle: the one
-    function both the environment and a trained policy used as a controller call. ``preview``
-    (the four target speeds ahead, :func:`preview_speeds`) saves the lookup when known."""
+    function the environment, the batched environment and a trained policy used as a controller
+    call. ``preview`` (the four target speeds ahead, :func:`preview_speeds`) saves the lookup when
+    known. A SupervisoryInput of arrays (one entry per vehicle) with ``preview`` of shape
+    (4, vehicles) gives the observations of a batch, one row per vehicle."""
     if preview is None:
         preview = np.interp(s.time_s + _PREVIEW, cycle.time_s, cycle.speed_mps)
     a, b, c, d = preview
@@ -76,13 +78,13 @@ def from_inputs(s, cycle, preview=None) -> np.ndarray:
         s.demand_power_w * 1e-3,
         s.soc,
         s.battery_temp_c,
-        1.0 if s.engine_on else 0.0,
+        s.engine_on * 1.0,
         s.engine_speed_rad_s * 30.0 / np.pi,
-        1.0 if s.gen_brake_locked else 0.0,
+        s.gen_brake_locked * 1.0,
         s.grade,
         s.discharge_limit_w * 1e-3,
         s.charge_limit_w * 1e-3,
         s.engine_temp_c,
-        1.0 if s.warm_up else 0.0,
+        s.warm_up * 1.0,
     ])
-    return scale(physical)
+    return scale(physical if physical.ndim == 1 else physical.T)

@@ -35,6 +35,13 @@ RANDOMIZE_KEYS = {  # key: (what it draws, the range its values must lie in)
 }
 
 
+def _soc_number(value, name: str) -> float:
+    """An initial SOC given as a number (its range is the battery's to check, at reset)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)) or not np.isfinite(value):
+        raise ConfigError(f"{name} = {str(value)[:40]!r} is not allowed: expected a number, the initial SOC as a fraction")
+    return float(value)
+
+
 class PowerSplitHEVEnv(gym.Env):
     """Energy management of a power-split hybrid (Prius / Escape Hybrid type) over a drive cycle.
 
@@ -169,7 +176,7 @@ class PowerSplitHEVEnv(gym.Env):
         self.training_cycles = [c if c == SYNTHETIC else load_cycle(c) for c in training_cycles] if self.random_cycle else []
         self.cycle = cycle if cycle == SYNTHETIC else None if self.random_cycle else load_cycle(cycle)
         self.control_dt_s, self.dt_s = float(control_dt_s), float(dt_s)
-        self.soc_initial = float(soc_initial)
+        self.soc_initial = _soc_number(soc_initial, "soc_initial")
         self.mu_road, self.ambient_temp_c = float(mu_road), float(ambient_temp_c)
         self.engine_temp_c = None if engine_temp_c is None else check_engine_temp(engine_temp_c)
         self.weights = RewardWeights.from_mapping(reward_weights)
@@ -236,10 +243,8 @@ class PowerSplitHEVEnv(gym.Env):
         if mass != 0.0:
             body = dataclasses.replace(vehicle.vehicle, test_mass_kg=vehicle.vehicle.test_mass_kg * (1.0 + mass))
             vehicle = dataclasses.replace(vehicle, vehicle=body)
-        soc = options.get("soc_initial", self._draw("soc_initial", self.soc_initial))
-        if isinstance(soc, bool) or not isinstance(soc, (int, float, np.floating, np.integer)) or not np.isfinite(soc):
-            raise ConfigError(f"reset option soc_initial = {str(soc)[:40]!r} is not allowed: expected a number, the "
-                              f"initial SOC as a fraction")
+        soc = _soc_number(options.get("soc_initial", self._draw("soc_initial", self.soc_initial)),
+                          "reset option soc_initial")
         ambient = self._draw("ambient_temp_c", self.ambient_temp_c)
         engine_temp = options.get("engine_temp_c", self.engine_temp_c)  # None: the ambient (or warm, by cycle)
         self.session = DriveSession(vehicle, cycle, control_dt_s=self.control_dt_s, dt_s=self.dt_s, soc_initial=soc,
@@ -277,10 +282,10 @@ class PowerSplitHEVEnv(gym.Env):
             self._ended = f"terminated: {failure}" if terminated else "truncated at the end of the cycle"
 
         self._battery_used_j += step.battery_chemical_j
-        terminal = self._battery_used_j * self._fuel_equivalent_g_per_j if (terminated or truncated) else None
         terms = reward_terms(self.weights, step.fuel_kg * 1e3, step.battery_chemical_j * self._fuel_equivalent_g_per_j,
                              step.soc, self._soc_target(step.speed_mps), int(step.overrides),
-                             step.target_speed_mps - step.speed_mps, int(step.engine_starts), terminal)
+                             step.target_speed_mps - step.speed_mps, int(step.engine_starts),
+                             self._battery_used_j * self._fuel_equivalent_g_per_j, terminated or truncated)
         inputs = s.inputs()
         info = self._info(inputs, step, terms, power, gen_brake)
         if failure:

@@ -27,6 +27,9 @@ from __future__ import annotations
 from dataclasses import dataclass, fields, replace
 from typing import Mapping
 
+import numpy as np
+
+from ..control.layout import OVERRIDE_NAMES
 from ..errors import ConfigError
 
 
@@ -55,20 +58,27 @@ class RewardWeights:
         return replace(cls(), **{k: float(v) for k, v in values.items()})
 
 
+_BITS_SET_LIST = [bin(flags).count("1") for flags in range(1 << len(OVERRIDE_NAMES))]  # protections per flag word
+_BITS_SET = np.array(_BITS_SET_LIST)
+
 TERMS = ("fuel", "battery", "soc", "overrides", "speed_error", "engine_starts", "terminal_soc")
 
 
-def reward_terms(w: RewardWeights, fuel_g: float, battery_fuel_g: float, soc: float, target: float,
-                 overrides: int, speed_error: float, starts: int, terminal_fuel_g: float | None) -> dict[str, float]:
+def reward_terms(w: RewardWeights, fuel_g, battery_fuel_g, soc, target, overrides, speed_error, starts,
+                 episode_battery_fuel_g, ended) -> dict:
     """The terms of one step; ``target`` is the SOC target at the car's speed
-    (:class:`~hev_env.control.SocTarget` of ``soc_target`` and ``regen_reserve``)."""
-    terms = {
+    (:class:`~hev_env.control.SocTarget` of ``soc_target`` and ``regen_reserve``), the terminal
+    term is booked where ``ended``. Numbers give numbers; arrays (one entry per vehicle of a
+    batch) give arrays, by the same arithmetic."""
+    batch = isinstance(ended, np.ndarray)
+    off = soc - target
+    return {
         "fuel": -w.fuel * fuel_g,
         "battery": -w.battery * battery_fuel_g,
-        "soc": -w.soc * (soc - target) ** 2,
-        "overrides": -w.overrides * bin(int(overrides)).count("1"),
+        "soc": -w.soc * (off * off),  # (a product: Python's ** 2 and numpy's can differ in the last bit)
+        "overrides": -w.overrides * (_BITS_SET[overrides] if batch else _BITS_SET_LIST[overrides]),
         "speed_error": -w.speed_error * speed_error * speed_error,
         "engine_starts": -w.engine_starts * starts,
-        "terminal_soc": -w.terminal_soc * terminal_fuel_g if terminal_fuel_g is not None else 0.0,
+        "terminal_soc": np.where(ended, -w.terminal_soc * episode_battery_fuel_g, 0.0) if batch
+        else (-w.terminal_soc * episode_battery_fuel_g if ended else 0.0),
     }
-    return terms

@@ -132,6 +132,16 @@ jit_alloc = njit(cache=CACHE, error_model="numpy", fastmath=False)
 jit = njit(cache=CACHE, error_model="numpy", fastmath=False, **NO_REFCOUNT)
 jit_inline = njit(cache=CACHE, error_model="numpy", fastmath=False, inline="always", **NO_REFCOUNT)
 
+# Loops over independent items (the batched environment's vehicles, the DP's SOC points) share
+# the cores with prange, on numba's default threading layer: TBB if installed, else OpenMP, else
+# numba's work queue. OpenMP runs the batched environment's step twice as fast as the work queue
+# (scripts/bench_env.py: 24,100 against 12,200 env steps/s with 16 vehicles on 2 cores), but GNU
+# OpenMP's threads do not survive a fork: a process forked from one that already ran a parallel
+# region stops with numba's message "fork() called from a process already using GNU OpenMP".
+# The project's own process pools therefore start their workers with forkserver (as SB3's
+# SubprocVecEnv does); a user who must fork sets NUMBA_THREADING_LAYER=workqueue.
+jit_parallel = njit(cache=CACHE, error_model="numpy", fastmath=False, parallel=True)
+
 
 def entry_point(dispatcher, args):
     """The compiled entry point of ``dispatcher`` for the types of ``args``, compiling it if needed.

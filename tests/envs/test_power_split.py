@@ -186,7 +186,7 @@ def test_the_soc_term_prices_the_distance_from_the_target_at_speed():
     from hev_env.envs.reward import RewardWeights, reward_terms
 
     w = RewardWeights()
-    args = dict(fuel_g=0.0, overrides=0, speed_error=0.0, starts=0, terminal_fuel_g=None)
+    args = dict(fuel_g=0.0, overrides=0, speed_error=0.0, starts=0, episode_battery_fuel_g=0.0, ended=False)
     assert reward_terms(w, battery_fuel_g=0.0, soc=0.55, target=0.55, **args)["soc"] == 0.0
     assert reward_terms(w, battery_fuel_g=0.0, soc=0.6, target=0.55, **args)["soc"] == pytest.approx(-w.soc * 0.05**2)
     assert reward_terms(w, battery_fuel_g=-2.0, soc=0.6, target=0.6, **args)["battery"] == 2.0  # charging earns

@@ -1,0 +1,169 @@
+"""The batched environment: one compiled call per step, exactly the single env's numbers."""
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.vector import AutoresetMode
+
+from hev_env import Cycle, ConfigError
+from hev_env.envs import ENV_ID, PowerSplitHEVEnv, PowerSplitHEVVectorEnv
+from hev_env.envs import observation as OBS
+
+# two cycles of different lengths, so that episodes end at different steps within one batch
+BLIP = Cycle(name="blip", time_s=np.array([0.0, 5.0, 20.0, 35.0, 41.0]), speed_mps=np.array([0.0, 0.0, 12.0, 0.0, 0.0]),
+             grade=np.zeros(5))
+KWARGS = dict(cycle="random", training_cycles=("stop_and_go", BLIP),
+              randomize={"soc_initial": (0.5, 0.7), "mass_fraction": (-0.05, 0.05)})
+
+
+def assert_same(a, b, where="") -> None:
+    """Equal to the last bit, with the same keys, masks and dtypes."""
+    if isinstance(a, tuple):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            assert_same(x, y, f"{where}[{i}]")
+    elif isinstance(a, dict):
+        assert set(a) == set(b), f"{where}: keys differ by {set(a) ^ set(b)}"
+        for key in a:
+            assert_same(a[key], b[key], f"{where}/{key}")
+    elif isinstance(a, np.ndarray) and a.dtype == object:
+        assert b.dtype == object and a.shape == b.shape, where
+        for x, y in zip(a, b):
+            assert (np.array_equal(x, y) if isinstance(x, np.ndarray) else x == y), f"{where}: {x!r} != {y!r}"
+    else:
+        assert np.asarray(a).dtype == np.asarray(b).dtype, f"{where}: {np.asarray(a).dtype} != {np.asarray(b).dtype}"
+        assert np.array_equal(a, b), f"{where}: {a} != {b}"
+
+
+def test_made_by_make_vec_through_the_vector_entry_point():
+    vec = gym.make_vec(ENV_ID, num_envs=3, vectorization_mode="vector_entry_point", cycle="stop_and_go")
+    assert isinstance(vec.unwrapped, PowerSplitHEVVectorEnv) and vec.num_envs == 3
+    single = PowerSplitHEVEnv(cycle="stop_and_go")
+    assert vec.single_observation_space == single.observation_space
+    assert vec.single_action_space == single.action_space
+    assert vec.observation_space.shape == (3, OBS.SIZE) and vec.action_space.shape == (3, 2)
+    assert vec.metadata["autoreset_mode"] == AutoresetMode.NEXT_STEP
+    obs, info = vec.reset(seed=0)
+    assert obs.shape == (3, OBS.SIZE) and obs.dtype == np.float32 and vec.observation_space.contains(obs)
+    assert info["_soc"].all()
+    vec.close()
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_each_vehicle_computes_exactly_what_a_single_env_computes(mode):
+    """Against Gymnasium's SyncVectorEnv of single envs: observations, rewards, ends and infos
+    (masks, final_obs and final_info included) equal to the last bit, through episodes of
+    different lengths, randomised masses and initial SOCs, and both autoreset modes."""
+    n = 3
+    vec = PowerSplitHEVVectorEnv(n, autoreset_mode=mode, **KWARGS)
+    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**KWARGS) for _ in range(n)], autoreset_mode=mode)
+    assert_same(vec.reset(seed=7), ref.reset(seed=7), "reset")
+    rng = np.random.default_rng(0)
+    ends = np.zeros(n, dtype=int)
+    for t in range(260):
+        actions = rng.uniform(-0.4, 1.0, size=(n, 2)).astype(np.float32)
+        got, want = vec.step(actions), ref.step(actions)
+        for a, b, name in zip(got, want, ("obs", "reward", "terminated", "truncated", "info")):
+            assert_same(a, b, f"step {t} {name}")
+        ends += got[2] | got[3]
+    assert (ends >= 2).all() and len(set(ends)) > 1, ends  # several episodes each, of different lengths
+
+
+def test_a_cycle_with_a_soak_and_discrete_actions_match_the_single_env():
+    """FTP-75 (its 10 min soak jumps the slow states between phases) on the discrete action space:
+    vehicle 1 of a batch against a single env with vehicle 1's seed."""
+    vec = PowerSplitHEVVectorEnv(2, cycle="ftp75", continuous=False)
+    single = PowerSplitHEVEnv(cycle="ftp75", continuous=False)
+    obs, _ = vec.reset(seed=10)
+    one, _ = single.reset(seed=11)
+    np.testing.assert_array_equal(obs[1], one)
+    rng = np.random.default_rng(1)
+    done = False
+    while not done:
+        actions = rng.integers(0, vec.single_action_space.n, size=2)
+        obs, reward, term, trunc, info = vec.step(actions)
+        one, r, t1, t2, i1 = single.step(actions[1])
+        np.testing.assert_array_equal(obs[1], one)
+        assert reward[1] == r and term[1] == t1 and trunc[1] == t2
+        assert info["engine_temp_c"][1] == i1["engine_temp_c"]
+        done = t1 or t2
+    assert trunc[1] and i1["time_s"] == single.session.cycle.duration_s
+
+
+def test_a_failing_vehicle_ends_alone_with_its_reason():
+    # a 60 % grade: the parked car rolls back until the plant gives up on the drive
+    wall = Cycle(name="wall", time_s=np.array([0.0, 60.0]), speed_mps=np.zeros(2), grade=np.full(2, 0.6))
+    vec = PowerSplitHEVVectorEnv(3, cycle="stop_and_go")
+    vec.reset(seed=0)
+    vec.reset(options={"reset_mask": np.array([False, True, False]), "cycle": wall})
+    actions = np.tile(np.array([-1.0, -1.0], dtype=np.float32), (3, 1))
+    for _ in range(30):
+        obs, reward, term, trunc, info = vec.step(actions)
+        if term.any():
+            break
+    assert term.tolist() == [False, True, False] and not trunc.any()
+    assert info["_failure"].tolist() == [False, True, False]
+    assert "rolls backwards" in info["failure"][1] and info["failure"][0] is None
+    assert np.isfinite(obs).all() and np.isfinite(reward).all()
+    obs, reward, term, trunc, info = vec.step(actions)  # next step: vehicle 1 starts again, the others go on
+    assert reward[1] == 0.0 and info["time_s"][1] == 0.0 and info["time_s"][0] > 1.0
+    assert not info["_fuel_g"][1] and info["_fuel_g"][0] and info["cycle"][1] == "stop_and_go"
+
+
+def test_bad_actions_name_the_vehicle():
+    vec = PowerSplitHEVVectorEnv(4, cycle="stop_and_go")
+    vec.reset(seed=0)
+    actions = np.zeros((4, 2), dtype=np.float32)
+    actions[2, 1] = np.nan
+    with pytest.raises(ConfigError, match=r"action of vehicle 2 = \[0\.0, nan\] is not allowed"):
+        vec.step(actions)
+    with pytest.raises(ConfigError, match=r"actions of shape \(3, 2\) and type float64 are not allowed: expected numbers of shape \(4, 2\)"):
+        vec.step(np.zeros((3, 2)))
+    discrete = PowerSplitHEVVectorEnv(2, cycle="stop_and_go", continuous=False)
+    discrete.reset(seed=0)
+    with pytest.raises(ConfigError, match=r"action of vehicle 1 = 999 is not allowed: expected an integer 0 to"):
+        discrete.step(np.array([0, 999]))
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(num_envs=0), "num_envs = 0 is not allowed"),
+    (dict(num_envs=2.5), "num_envs = 2.5 is not allowed"),
+    (dict(autoreset_mode="sometimes"), "autoreset_mode = 'sometimes' is not allowed: expected one of next_step"),
+    (dict(render_mode="human"), "render_mode = 'human' is not allowed for the batched environment"),
+    (dict(max_episode_steps=0), "max_episode_steps = 0 is not allowed"),
+    (dict(soc_initial="high"), "soc_initial"),
+])
+def test_bad_arguments_get_one_clear_message(kwargs, message):
+    with pytest.raises((ConfigError, ValueError), match=message):
+        PowerSplitHEVVectorEnv(**{"num_envs": 2, **kwargs}).reset(seed=0)
+
+
+def test_reset_mask_and_the_disabled_autoreset():
+    vec = PowerSplitHEVVectorEnv(2, cycle=BLIP, autoreset_mode="disabled", max_episode_steps=10)
+    with pytest.raises(ConfigError, match="needs every vehicle reset once first"):
+        vec.reset(options={"reset_mask": np.array([True, False])})
+    vec.reset(seed=0)
+    actions = np.zeros((2, 2), dtype=np.float32)
+    for step in range(10):
+        _, _, term, trunc, info = vec.step(actions)
+    assert trunc.all() and not term.any() and info["time_s"].tolist() == [10.0, 10.0]  # max_episode_steps
+    with pytest.raises(RuntimeError, match="vehicle 0's episode has ended"):
+        vec.step(actions)
+    obs, info = vec.reset(options={"reset_mask": np.array([True, False])})
+    assert info["_time_s"].tolist() == [True, False]
+    with pytest.raises(RuntimeError, match="vehicle 1's episode has ended"):
+        vec.step(actions)
+    with pytest.raises(ConfigError, match="reset_mask"):
+        vec.reset(options={"reset_mask": np.array([1, 0])})
+
+
+def test_infos_are_copies_not_views_of_the_batch():
+    vec = PowerSplitHEVVectorEnv(2, cycle="stop_and_go")
+    vec.reset(seed=0)
+    actions = np.full((2, 2), 0.3, dtype=np.float32)
+    _, _, _, _, first = vec.step(actions)
+    fuel, speed = first["fuel_g"].copy(), first["speed_mps"].copy()
+    for _ in range(20):
+        vec.step(actions)
+    np.testing.assert_array_equal(first["fuel_g"], fuel)
+    np.testing.assert_array_equal(first["speed_mps"], speed)
