@@ -17,7 +17,7 @@ from gymnasium.vector import AutoresetMode
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv
 
 from hev_env.envs import PowerSplitHEVVectorEnv
-from hev_env.envs.vector import vehicle_info
+from hev_env.envs.vector import vehicle_infos
 from hev_env.errors import ConfigError
 
 
@@ -43,7 +43,7 @@ class BatchedVecEnv(VecEnv):
         if any(o != options[0] for o in options):
             raise ConfigError("BatchedVecEnv: reset options must be the same for every vehicle")
         obs, info = self.venv.reset(seed=seeds, options=options[0] or None)
-        self.reset_infos = [vehicle_info(info, i) for i in range(self.num_envs)]
+        self.reset_infos = vehicle_infos(info, self.num_envs)
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -54,18 +54,16 @@ class BatchedVecEnv(VecEnv):
     def step_wait(self):
         obs, rewards, terminated, truncated, info = self.venv.step(self._actions)
         dones = terminated | truncated
-        infos = []
-        for i in range(self.num_envs):
-            if dones[i]:  # the ended step's info; the reset's goes to reset_infos
-                one = vehicle_info(info["final_info"], i)
-                one["terminal_observation"] = info["final_obs"][i]
-                reset_info = vehicle_info(info, i)
+        infos = vehicle_infos(info, self.num_envs)
+        if dones.any():
+            ended = vehicle_infos(info["final_info"], self.num_envs)
+            for i in np.flatnonzero(dones):
+                reset_info = infos[i]  # the reset's info goes to reset_infos, the ended step's to infos
                 reset_info.pop("final_obs"), reset_info.pop("final_info")
                 self.reset_infos[i] = reset_info
-            else:
-                one = vehicle_info(info, i)
-            one["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
-            infos.append(one)
+                infos[i] = {**ended[i], "terminal_observation": info["final_obs"][i]}
+        for one, end in zip(infos, (truncated & ~terminated).tolist()):
+            one["TimeLimit.truncated"] = end
         return obs, rewards.astype(np.float32), dones, infos
 
     def close(self) -> None:

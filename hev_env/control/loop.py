@@ -7,6 +7,7 @@ from typing import NamedTuple
 
 import numpy as np
 from numba import prange
+from numba.typed import List
 
 from ..params import Vehicle
 from ..plant._jit import entry_point, jit_alloc, jit_inline, jit_parallel
@@ -243,3 +244,20 @@ def drive_batch(ps, cps, tables, x, books, cs, cycle_t, cycle_v, cycle_g, active
         if active[i]:
             ok[i] = drive_loop(ps[i], cps[i], tables[i], x[i], books[i], cs[i], cycle_t[i], cycle_v[i], cycle_g[i], steps,
                                steps, dt, power_request[i], gen_brake_request[i], mu_road[i], ambient_k[i], rows[i])
+
+
+# The batch's typed lists are made and updated by compiled (and so cached) functions: typed-list
+# methods called from Python compile afresh in every process, 4.5 s for the batch's six lists.
+@jit_alloc
+def vehicle_list(item, n):
+    """A typed list of ``n`` references to ``item`` (a vehicle's parameters, tables or cycle array)."""
+    items = List()
+    for _ in range(n):
+        items.append(item)
+    return items
+
+
+@jit_alloc
+def set_vehicle(items, i, item):
+    """``items[i] = item`` in a list of :func:`vehicle_list`."""
+    items[i] = item

@@ -22,12 +22,11 @@ from typing import Any
 import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
-from numba import typed
 
 from ..control import SocTarget
 from ..control import layout as CL
 from ..control.layout import OVERRIDE_NAMES
-from ..control.loop import drive_batch
+from ..control.loop import drive_batch, set_vehicle, vehicle_list
 from ..control.low_level import warming_up
 from ..errors import ConfigError
 from ..plant import layout as PL
@@ -175,12 +174,12 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                                                                   session.tables, *session._cycle_arrays)))
 
         if not self._lists:  # the first reset: every vehicle is new
-            per_vehicle = [kernel_inputs(env.session) for env in self._envs]
-            self._lists = {name: typed.List([v[name] for v in per_vehicle]) for name in per_vehicle[0]}
-            return
+            self._lists = {name: vehicle_list(value, self.num_envs)
+                           for name, value in kernel_inputs(self._envs[0].session).items()}
+            changed = range(1, self.num_envs)
         for i in changed:
             for name, value in kernel_inputs(self._envs[i].session).items():
-                self._lists[name][i] = value
+                set_vehicle(self._lists[name], i, value)
 
     # --- Gymnasium's VectorEnv ------------------------------------------------------------------
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
@@ -282,8 +281,9 @@ class PowerSplitHEVVectorEnv(VectorEnv):
             self._publish(np.flatnonzero(resetting))
         elif self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
             final: dict = {}
+            ending = vehicle_infos(infos, self.num_envs)
             for i in np.flatnonzero(ended):
-                final = self._add_info(final, {"final_obs": self._obs[i].copy(), "final_info": vehicle_info(infos, i)}, i)
+                final = self._add_info(final, {"final_obs": self._obs[i].copy(), "final_info": ending[i]}, i)
                 _unset(infos, i)
                 _, info = self._reset_vehicle(i)
                 infos = self._add_info(infos, info, i)
@@ -357,18 +357,19 @@ def _autoreset_mode(value) -> AutoresetMode:
                       f"{', '.join(m.name.lower() for m in AutoresetMode)} (or a gymnasium AutoresetMode)")
 
 
-def vehicle_info(infos: dict, i: int) -> dict:
-    """Vehicle ``i``'s info out of batched infos, with the single env's plain Python types."""
-    info = {}
+def vehicle_infos(infos: dict, n: int) -> list[dict]:
+    """Batched infos as one dict per vehicle, with the single env's plain Python types (what
+    Gymnasium's DictInfoToList gives, and SB3's VecEnv wants)."""
+    out: list[dict] = [{} for _ in range(n)]
     for key, value in infos.items():
-        if key.startswith("_") or not infos.get("_" + key, np.zeros(i + 1, bool))[i]:
+        if key.startswith("_"):
             continue
-        if isinstance(value, dict):
-            info[key] = vehicle_info(value, i)
-        else:
-            item = value[i]
-            info[key] = item.item() if isinstance(item, np.generic) else item
-    return info
+        has = np.flatnonzero(infos["_" + key]).tolist()
+        items = vehicle_infos(value, n) if isinstance(value, dict) else (
+            list(value) if value.dtype == object else value.tolist())
+        for i in has:
+            out[i][key] = items[i]
+    return out
 
 
 def _unset(infos: dict, i: int) -> None:
