@@ -25,8 +25,8 @@ import csv
 import glob
 import io
 import math
-import os
 import multiprocessing
+import os
 from concurrent.futures import ProcessPoolExecutor
 from typing import Callable
 
@@ -37,6 +37,7 @@ from hev_env.control import accounting, make_controller
 from hev_env.control.drivability import DRIVABILITY_KEYS
 from hev_env.errors import ConfigError
 
+from .distributed import share_cores
 from .dp import DynamicProgramming, DPSolution, solve
 
 ROW_KEYS = ("controller", "cycle", "vehicle", "soc_initial", "soc_corrected_l_per_100km", "soc_corrected_mpg",
@@ -97,8 +98,9 @@ def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE,
         results = ray_map(_job, args, address, done)
     elif workers > 1:
         # forkserver: a worker forked from this process would inherit its OpenMP threads, which do
-        # not survive a fork (hev_env.plant._jit.jit_parallel)
-        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("forkserver"))
+        # not survive a fork (hev_env.plant._jit.jit_parallel); the workers share the cores
+        pool = ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("forkserver"),
+                                   initializer=share_cores, initargs=(max(1, (os.cpu_count() or 1) // workers),))
         try:
             for (cycle, soc), rows in zip(jobs, pool.map(_job, args)):
                 results.append(rows)

@@ -17,6 +17,20 @@ from typing import Any, Callable, Sequence
 from hev_env.errors import ConfigError
 
 
+def share_cores(threads: int) -> None:
+    """This worker's share of the cores for numba's parallel loops (the DP's recursion): OpenMP's
+    threads spin while they wait, so workers that each take every core slow each other down (two
+    benchmark workers of two threads each on two cores: 5x slower)."""
+    import numba
+
+    numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+
+
+def _on_one_cpu(fn, a):
+    share_cores(1)  # a task holds one CPU
+    return fn(a)
+
+
 def require_ray():
     try:
         import ray
@@ -43,8 +57,8 @@ def ray_map(fn: Callable[[Any], Any], args: Sequence[Any], address: str | None =
     ``args``; ``done(i)`` as task ``i`` finishes. A failed task cancels the others and
     raises its error here."""
     ray = connect(address)
-    remote = ray.remote(num_cpus=1, max_retries=0)(fn)
-    refs = [remote.remote(a) for a in args]
+    remote = ray.remote(num_cpus=1, max_retries=0)(_on_one_cpu)
+    refs = [remote.remote(fn, a) for a in args]
     index = {ref: i for i, ref in enumerate(refs)}
     results: list = [None] * len(refs)
     pending = list(refs)

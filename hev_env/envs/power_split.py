@@ -154,6 +154,13 @@ class PowerSplitHEVEnv(gym.Env):
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 
+    ## Vectorized
+
+    ``gymnasium.make_vec("hev_env/PowerSplitHEV-v0", num_envs=N, vectorization_mode="vector_entry_point",
+    **kwargs)`` builds :class:`~hev_env.envs.PowerSplitHEVVectorEnv`: N vehicles of this
+    environment stepped by one compiled call, vehicle ``i`` computing exactly what this class
+    seeded ``seed + i`` computes (its manual: ``help(hev_env.envs.PowerSplitHEVVectorEnv)``).
+
     ## Version History
 
     * v0: initial version.

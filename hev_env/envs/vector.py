@@ -345,7 +345,11 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         return self._envs[i].session
 
     def close_extras(self, **kwargs):
-        self._envs = self._envs[:1]
+        """Let the vehicles' sessions go (also on a batch whose construction failed)."""
+        for env in getattr(self, "_envs", []):
+            env.close()
+            env.session = None
+        self._lists, self._started = {}, False
 
 
 def _autoreset_mode(value) -> AutoresetMode:
