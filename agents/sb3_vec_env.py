@@ -83,6 +83,9 @@ class BatchedVecEnv(VecEnv):
             setattr(env, attr_name, value)
 
     def env_method(self, method_name: str, *method_args, indices=None, **method_kwargs) -> list[Any]:
+        if method_name in ("reset", "step"):  # a vehicle's single env would leave the batch's rows behind
+            raise ConfigError(f"BatchedVecEnv.env_method({method_name!r}): the vehicles step and reset together, "
+                              "through this VecEnv's own reset() and step()")
         return [getattr(env, method_name)(*method_args, **method_kwargs) for env in self._targets(indices)]
 
     def env_is_wrapped(self, wrapper_class, indices=None) -> list[bool]:

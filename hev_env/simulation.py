@@ -176,8 +176,8 @@ class DriveSession:
         x = self.plant.state
         self._initial_limits = tuple(map(float, power_limits(self.plant.params.battery, self.tables, x[PL.S.soc],
                                                              x[PL.S.batt_temp])))
-        self._cycle_arrays = tuple(np.ascontiguousarray(a, dtype=np.float64) for a in (cycle.time_s, cycle.speed_mps,
-                                                                                        cycle.grade))
+        self._cycle_arrays = tuple(np.array(a, dtype=np.float64) for a in (cycle.time_s, cycle.speed_mps,
+                                                                            cycle.grade))  # own, writable copies
         self._drive = _compiled_drive(self._drive_args(0.0, False, self._rows_of(0)))  # typed once (_jit.entry_point)
 
     def __getstate__(self):  # the compiled entry point is the process's own: looked up again after unpickling

@@ -242,6 +242,7 @@ def drive_batch(ps, cps, tables, x, books, cs, cycle_t, cycle_v, cycle_g, active
     for j in prange(x.shape[0]):
         i = np.int64(j)  # prange's index is unsigned; the typed lists take a signed one
         if active[i]:
+            rows[i, :, :] = 0.0  # a fresh row, as a session's: a fault fills only its outputs
             ok[i] = drive_loop(ps[i], cps[i], tables[i], x[i], books[i], cs[i], cycle_t[i], cycle_v[i], cycle_g[i], steps,
                                steps, dt, power_request[i], gen_brake_request[i], mu_road[i], ambient_k[i], rows[i])
 

@@ -72,10 +72,11 @@ class PowerSplitHEVVectorEnv(VectorEnv):
     * ``info``: a dict of arrays with ``_key`` masks (whether vehicle ``i`` has the key), of the
       single env's keys; ``failure`` only where a vehicle failed.
     * A vehicle that fails (a plant fault, the SOC outside its hard limits) terminates alone, the
-      reason in ``info["failure"]``; an action that is not finite or out of range is refused with
-      the vehicle's index.
-    * ``max_episode_steps`` truncates every episode after that many steps, as Gymnasium's
-      TimeLimit does to a single env.
+      reason in ``info["failure"]``; an action that is not finite (or, discrete, not an index of
+      the space) is refused with the vehicle's index; continuous actions beyond [-1, 1] are
+      clipped, as in the single env.
+    * ``max_episode_steps`` truncates every episode after that many steps, exactly as Gymnasium's
+      TimeLimit does to a single env (the env's own terminal reward term stays for the cycle's end).
 
     The compiled kernel uses numba's threads (``NUMBA_NUM_THREADS``, all cores by default).
     """
@@ -121,7 +122,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         self._lists: dict[str, Any] = {}  # typed lists of per-vehicle parameters and cycles (built at the first reset)
         # per vehicle, for the Python layer
         self._k = np.zeros(n, dtype=np.int64)  # control steps into the episode
-        self._limit = np.zeros(n, dtype=np.int64)  # its steps
+        self._limit = np.zeros(n, dtype=np.int64)  # its cycle's steps
         self._next_soak_s = np.full(n, np.inf)
         self._battery_used_j = np.zeros(n)
         self._fuel_equivalent_g_per_j = np.zeros(n)
@@ -134,6 +135,19 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         self._ended = np.zeros(n, dtype=bool)  # the last step ended the vehicle's episode
         self._started = False
 
+    def __getstate__(self):  # the kernel's typed lists are the process's own: built again after unpickling
+        state = dict(self.__dict__)
+        state["_lists"] = {}
+        return state
+
+    def __setstate__(self, state):
+        self.__dict__.update(state)
+        if self._started:  # each session reads and writes its batch row again (a pickle copies views)
+            for i, env in enumerate(self._envs):
+                s = env.session
+                s.plant.state, s.plant.books, s.control_state = self._x[i], self._books[i], self._cs[i]
+            self._publish(range(self.num_envs))
+
     # --- vehicles ------------------------------------------------------------------------------
     def _adopt(self, i: int) -> None:
         """Move vehicle ``i``'s freshly reset session into the batch's rows."""
@@ -143,7 +157,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         s.plant.state, s.plant.books, s.control_state = self._x[i], self._books[i], self._cs[i]  # one copy, shared
         self._mu[i], self._ambient_k[i] = s.mu_road, s.ambient_k
         self._k[i] = 0
-        self._limit[i] = s.n_steps if self.max_episode_steps is None else min(s.n_steps, self.max_episode_steps)
+        self._limit[i] = s.n_steps
         self._next_soak_s[i] = s.next_soak_s
         self._battery_used_j[i] = 0.0
         self._fuel_equivalent_g_per_j[i] = env._fuel_equivalent_g_per_j
@@ -185,14 +199,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
     def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
         """Reset every vehicle (or those of ``options["reset_mask"]``); seeds as Gymnasium's vector envs."""
         n = self.num_envs
-        if seed is None:
-            seeds = [None] * n
-        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
-            seeds = [int(seed) + i for i in range(n)]
-        else:
-            seeds = list(seed)
-            if len(seeds) != n:
-                raise ConfigError(f"seed: a list of {len(seeds)} seeds is not allowed: expected one per vehicle ({n})")
+        seeds = _seeds(seed, n)
         options = dict(options or {})
         mask = options.pop("reset_mask", None)
         if mask is None:
@@ -203,12 +210,16 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         elif not self._started:
             raise ConfigError("options['reset_mask'] needs every vehicle reset once first: call reset() without it")
         infos: dict = {}
-        changed = np.flatnonzero(mask)
-        for i in changed:
-            _, info = self._reset_vehicle(i, seeds[i], options)
-            infos = self._add_info(infos, info, i)
-        self._publish(changed)
-        self._started = True
+        done = []
+        try:
+            for i in np.flatnonzero(mask):
+                _, info = self._reset_vehicle(i, seeds[i], options)
+                infos = self._add_info(infos, info, i)
+                done.append(i)
+        finally:  # a reset refused part way: the vehicles already reset drive their new episodes
+            if self._started or len(done) == n:
+                self._publish(done)
+                self._started = True
         return self._obs.copy(), infos
 
     def step(self, actions):
@@ -238,7 +249,10 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         failures = {int(i): fault_message(rows[i]) for i in np.flatnonzero(faulted)}
         failures.update({int(i): f"SOC {soc[i]:.3f} left its hard limits [{self._soc_min[i]:g}, {self._soc_max[i]:g}]"
                          for i in np.flatnonzero(off_limits)})
-        truncated = active & ~terminated & (self._k >= self._limit)
+        cycle_end = active & ~terminated & (self._k >= self._limit)
+        truncated = cycle_end.copy()
+        if self.max_episode_steps is not None:  # as Gymnasium's TimeLimit: the env itself does not know
+            truncated |= active & (self._k >= self.max_episode_steps)
         ended = terminated | truncated
 
         # the cycle's soaks (FTP-75's): the parked car's slow states jump, in the vehicle's session
@@ -257,7 +271,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         terms = reward_terms(self._weights, rows[:, _R["fuel_kg"]] * 1e3, chemical_j * self._fuel_equivalent_g_per_j,
                              soc, self._soc_target(speed), flags, target - speed,
                              rows[:, _R["engine_starts"]].astype(np.int64),
-                             self._battery_used_j * self._fuel_equivalent_g_per_j, ended)
+                             self._battery_used_j * self._fuel_equivalent_g_per_j, terminated | cycle_end)
         reward = sum(terms.values())
 
         # observation: the single env's inputs and scaling, over the batch
@@ -277,8 +291,8 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             for i in np.flatnonzero(resetting):
                 _, info = self._reset_vehicle(i)
+                self._publish([i])
                 infos = self._add_info(infos, info, i)
-            self._publish(np.flatnonzero(resetting))
         elif self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any():
             final: dict = {}
             ending = vehicle_infos(infos, self.num_envs)
@@ -286,10 +300,10 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                 final = self._add_info(final, {"final_obs": self._obs[i].copy(), "final_info": ending[i]}, i)
                 _unset(infos, i)
                 _, info = self._reset_vehicle(i)
+                self._publish([i])
                 infos = self._add_info(infos, info, i)
             infos.update(final)
-            self._publish(np.flatnonzero(ended))
-        return self._obs.copy(), rewards, terminated, truncated, infos
+        return self._obs.copy(), rewards, terminated, truncated, _without_empty(infos)
 
     def _step_infos(self, active, inputs, rows, terms, power, gen_brake, flags, failures) -> dict:
         """The single env's step info, as Gymnasium's vector envs batch it: arrays with ``_key``
@@ -350,6 +364,33 @@ class PowerSplitHEVVectorEnv(VectorEnv):
             env.close()
             env.session = None
         self._lists, self._started = {}, False
+
+
+def _seeds(seed, n: int) -> list:
+    """One seed per vehicle, as Gymnasium's vector envs take them: None, a whole number ``s``
+    (vehicle ``i`` gets ``s + i``) or a list of ``n`` (whole numbers or None)."""
+    def whole(x):
+        return isinstance(x, (int, np.integer)) and not isinstance(x, (bool, np.bool_)) and x >= 0
+
+    if seed is None:
+        return [None] * n
+    if whole(seed):
+        return [int(seed) + i for i in range(n)]
+    if isinstance(seed, (list, tuple, np.ndarray)) and len(seed) == n and all(s is None or whole(s) for s in seed):
+        return [None if s is None else int(s) for s in seed]
+    raise ConfigError(f"seed = {str(seed)[:60]} is not allowed: expected None, a whole number >= 0, or a list of {n} "
+                      "of them (one per vehicle)")
+
+
+def _without_empty(infos: dict) -> dict:
+    """Infos without the keys no vehicle has (all-False masks), as Gymnasium's vector envs give them."""
+    for key in [k for k in infos if not k.startswith("_")]:
+        value = infos[key]
+        if isinstance(value, dict):
+            _without_empty(value)
+        if not infos["_" + key].any():
+            del infos[key], infos["_" + key]
+    return infos
 
 
 def _autoreset_mode(value) -> AutoresetMode:

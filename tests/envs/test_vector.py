@@ -90,24 +90,109 @@ def test_a_cycle_with_a_soak_and_discrete_actions_match_the_single_env():
     assert trunc[1] and i1["time_s"] == single.session.cycle.duration_s
 
 
-def test_a_failing_vehicle_ends_alone_with_its_reason():
-    # a 60 % grade: the parked car rolls back until the plant gives up on the drive
-    wall = Cycle(name="wall", time_s=np.array([0.0, 60.0]), speed_mps=np.zeros(2), grade=np.full(2, 0.6))
-    vec = PowerSplitHEVVectorEnv(3, cycle="stop_and_go")
-    vec.reset(seed=0)
-    vec.reset(options={"reset_mask": np.array([False, True, False]), "cycle": wall})
+WALL = Cycle(name="wall", time_s=np.array([0.0, 60.0]), speed_mps=np.zeros(2), grade=np.full(2, 0.6))  # rolls back
+
+
+def lockstep(vec, ref, actions, steps):
+    """Step both with the same actions, asserting the same results; the results of the last step."""
+    for t in range(steps):
+        got, want = vec.step(actions), ref.step(actions)
+        assert_same(got, want, f"step {t}")
+    return got
+
+
+@pytest.mark.parametrize("mode", [AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP])
+def test_a_failing_vehicle_ends_alone_with_its_reason(mode):
+    """Vehicle 1 on a 60 % grade rolls back until the plant gives up; the others drive on. Every
+    step, the failing one included, equals SyncVectorEnv's of single envs."""
+    vec = PowerSplitHEVVectorEnv(3, cycle="stop_and_go", autoreset_mode=mode)
+    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(cycle="stop_and_go") for _ in range(3)],
+                                   autoreset_mode=mode)
+    assert_same(vec.reset(seed=0), ref.reset(seed=0))
+    again = {"reset_mask": np.array([False, True, False]), "cycle": WALL}
+    assert_same(vec.reset(options=dict(again)), ref.reset(options=dict(again)))
     actions = np.tile(np.array([-1.0, -1.0], dtype=np.float32), (3, 1))
-    for _ in range(30):
-        obs, reward, term, trunc, info = vec.step(actions)
-        if term.any():
+    for step in range(30):
+        got, want = vec.step(actions), ref.step(actions)
+        assert_same(got, want, f"step {step}")
+        if got[2].any():
             break
+    obs, reward, term, trunc, info = got
     assert term.tolist() == [False, True, False] and not trunc.any()
-    assert info["_failure"].tolist() == [False, True, False]
-    assert "rolls backwards" in info["failure"][1] and info["failure"][0] is None
+    failure = info["final_info"] if mode == AutoresetMode.SAME_STEP else info
+    assert "rolls backwards" in failure["failure"][1] and failure["_failure"].tolist() == [False, True, False]
     assert np.isfinite(obs).all() and np.isfinite(reward).all()
-    obs, reward, term, trunc, info = vec.step(actions)  # next step: vehicle 1 starts again, the others go on
-    assert reward[1] == 0.0 and info["time_s"][1] == 0.0 and info["time_s"][0] > 1.0
-    assert not info["_fuel_g"][1] and info["_fuel_g"][0] and info["cycle"][1] == "stop_and_go"
+    obs, reward, term, trunc, info = lockstep(vec, ref, actions, 3)  # vehicle 1 drives its next episode
+    assert info["time_s"][1] > 0.0 and info["cycle"][1] == "stop_and_go"
+
+
+def test_vehicles_ending_together_and_the_time_limit_match_gymnasium():
+    """Every vehicle ending in the same step (no keys that no vehicle has), and max_episode_steps
+    exactly as TimeLimit on a single env, in both autoreset modes."""
+    for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
+        vec = PowerSplitHEVVectorEnv(2, cycle=BLIP, autoreset_mode=mode, max_episode_steps=15,
+                                     reward_weights={"terminal_soc": 1.0, "battery": 0.0})
+        ref = gym.vector.SyncVectorEnv([lambda: gym.wrappers.TimeLimit(PowerSplitHEVEnv(
+            cycle=BLIP, reward_weights={"terminal_soc": 1.0, "battery": 0.0}), 15) for _ in range(2)],
+            autoreset_mode=mode)
+        assert_same(vec.reset(seed=3), ref.reset(seed=3))
+        lockstep(vec, ref, np.full((2, 2), 0.4, dtype=np.float32), 40)  # 15-step episodes, and 41 s of BLIP
+        vec = PowerSplitHEVVectorEnv(2, cycle=BLIP, autoreset_mode=mode)
+        ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(cycle=BLIP) for _ in range(2)], autoreset_mode=mode)
+        assert_same(vec.reset(seed=3), ref.reset(seed=3))
+        lockstep(vec, ref, np.full((2, 2), 0.4, dtype=np.float32), 45)  # both end at step 41 together
+
+
+def test_a_batch_pickles_mid_episode_and_goes_on_the_same():
+    import pickle
+
+    vec = PowerSplitHEVVectorEnv(2, **KWARGS)
+    vec.reset(seed=1)
+    actions = np.full((2, 2), 0.3, dtype=np.float32)
+    for _ in range(10):
+        vec.step(actions)
+    clone = pickle.loads(pickle.dumps(vec))
+    for _ in range(60):
+        assert_same(vec.step(actions), clone.step(actions))
+
+
+def test_a_reset_refused_part_way_leaves_every_vehicle_consistent():
+    """Vehicle 1's reset is refused (its drawn SOC is beyond the battery's limit) after vehicle 0's
+    succeeded: vehicle 0 drives its new episode exactly as a single env, vehicle 1 its old one."""
+    kwargs = dict(cycle="stop_and_go", randomize={"soc_initial": (0.5, 0.99)})
+    probe, good, bad = PowerSplitHEVEnv(**kwargs), [], []
+    for seed in range(40):
+        try:
+            probe.reset(seed=seed)
+            good.append(seed)
+        except ConfigError:
+            bad.append(seed)
+    vec = PowerSplitHEVVectorEnv(2, **kwargs)
+    vec.reset(seed=[good[0], good[1]])
+    actions = np.full((2, 2), 0.3, dtype=np.float32)
+    before = PowerSplitHEVEnv(**kwargs)
+    before.reset(seed=good[1])
+    for _ in range(5):
+        vec.step(actions)
+        before.step(actions[1])
+    with pytest.raises(ConfigError, match="soc = 0.9.* is not allowed"):
+        vec.reset(seed=[good[2], bad[0]])
+    single = PowerSplitHEVEnv(**kwargs)
+    one, _ = single.reset(seed=good[2])
+    for _ in range(20):
+        obs = vec.step(actions)[0]
+        one = single.step(actions[0])[0]
+        old = before.step(actions[1])[0]
+        np.testing.assert_array_equal(obs[0], one)
+        np.testing.assert_array_equal(obs[1], old)
+
+
+@pytest.mark.parametrize("seed", [1.5, True, "ab", [1, -1], [1, 2, 3]])
+def test_bad_seeds_get_one_clear_message(seed):
+    vec = PowerSplitHEVVectorEnv(2, cycle=BLIP)
+    with pytest.raises(ConfigError, match="seed = .* is not allowed: expected None, a whole number >= 0, or a list of 2"):
+        vec.reset(seed=seed)
+    vec.reset(seed=np.array([1, 2]))  # numpy integers are whole numbers
 
 
 def test_bad_actions_name_the_vehicle():
