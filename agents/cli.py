@@ -330,6 +330,34 @@ def _evaluation_note(run: Path) -> str:
     return f"  no evaluation: {run / 'eval.csv'} is missing"
 
 
+def cmd_sweep(args) -> int:
+    from .sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(args.config)  # every key and value checked before Ray starts
+    out = Path(args.out or "runs/sweep")
+    try:
+        summary = run_sweep(sweep, out, address=args.address, resume=args.resume)
+    except KeyboardInterrupt:
+        summary = None
+    trials = summary["trials"] if summary else []
+    if summary is None or any(t["status"] == "interrupted" for t in trials):  # Tune takes Ctrl-C itself
+        print(f"interrupted; continue with: hev sweep {args.config} --out {out} --resume", file=sys.stderr)
+        if summary is None:
+            return 130
+    counts = {status: sum(t["status"] == status for t in trials)
+              for status in ("finished", "stopped early", "interrupted", "error")}
+    print(f"{len(trials)} trials ({', '.join(f'{n} {s}' for s, n in counts.items() if n)}); wrote {out / 'results.csv'} "
+          f"and {out / 'results.md'}", file=sys.stderr)
+    best = summary["best"]
+    if best is None:
+        print("no trial selected a policy", file=sys.stderr)
+        return 1
+    print(f"best: trial {best['trial']} (seed {best['seed']}, validation {best['validation_l_per_100km']:.3f} L/100 km, "
+          f"{best['validation_failed']} failed); its policy in {out / 'best_policy'}: "
+          f"--controller {sweep.algo}:{out / 'best_policy'}")
+    return 0
+
+
 def cmd_export_policy(args) -> int:
     from .learned import TrustedSB3Controller
     from .policy import export_policy
@@ -453,6 +481,16 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     tr.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     tr.set_defaults(func=cmd_train)
+
+    sw = sub.add_parser("sweep", help="seeds x hyperparameters on Ray Tune, each trial a hev train run (the scale and "
+                                      "rl extras)")
+    sw.add_argument("config", help="the sweep file (YAML: a sweep: section; see agents/sweep.py)")
+    sw.add_argument("--out", help="the sweep's folder (default runs/sweep)")
+    sw.add_argument("--address", help="a Ray cluster (ray://head:10001, auto; default RAY_ADDRESS, else a local "
+                                      "instance on every core)")
+    sw.add_argument("--resume", action="store_true", help="continue the sweep in --out (Tune's experiment restore: "
+                                                          "only for a folder this tool wrote)")
+    sw.set_defaults(func=cmd_sweep)
 
     exp = sub.add_parser("export-policy", help="convert a stable-baselines3 model.zip (and vecnormalize.pkl) to the "
                                                "project's safe policy format")

@@ -38,7 +38,7 @@ import sys
 from contextlib import contextmanager
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 import gymnasium as gym
 import numpy as np
@@ -334,9 +334,10 @@ class RunCallback(BaseCallback):
     """Checkpoints, evaluation on the held-out and validation cycles (``eval.csv``, TensorBoard),
     the validation-selected ``best/`` policy and the progress bar of one run."""
 
-    def __init__(self, params: dict, out: Path, best: dict | None, progress: bool):
+    def __init__(self, params: dict, out: Path, best: dict | None, progress: bool, on_evaluation=None):
         super().__init__()
         self.params, self.out, self.best, self.show_progress = params, out, best, progress
+        self.on_evaluation = on_evaluation
         self.eval_cycles, self.validation = _check_cycles(params)
         self.bar = None
         self.next_checkpoint = self.next_eval = 0
@@ -386,6 +387,9 @@ class RunCallback(BaseCallback):
                              "validation_cycles": self.validation}
                 save_checkpoint(self.model, self.params, self.out, folder="best")
                 write_text_atomic(self.out / "best" / "selected.yaml", yaml.safe_dump(self.best, sort_keys=False))
+            if self.on_evaluation is not None:  # (with a checkpoint of the state it heard about)
+                save_checkpoint(self.model, self.params, self.out)
+                self.on_evaluation(int(n), int(failed), float(fuel))
 
     def _on_training_end(self):
         if self.bar is not None:
@@ -476,18 +480,24 @@ def _model(params: dict, out: Path, resume: bool):
 
 def train(algo: str, out: str | Path, config: str | Path | None = None, timesteps: int | None = None,
           n_envs: int | None = None, seed: int = 0, resume: bool = False, command: str = "",
-          progress: bool = True, env_overrides: Mapping[str, Any] | None = None, vec_env: str | None = None) -> Path:
+          progress: bool = True, env_overrides: Mapping[str, Any] | None = None, vec_env: str | None = None,
+          hyper_overrides: Mapping[str, Any] | None = None,
+          on_evaluation: Callable[[int, int, float], None] | None = None) -> Path:
     """Train (or resume) a run in the folder ``out``; returns the folder (see the module docstring).
 
     ``env_overrides`` (e.g. ``{"vehicle": "prius_2010"}``) are merged into the config's ``env_kwargs``;
-    ``vec_env`` ("batched", the default, or "subproc") overrides the config's."""
+    ``vec_env`` ("batched", the default, or "subproc") overrides the config's; ``hyper_overrides``
+    (settings, and ``env_kwargs`` as a mapping) are merged over the config (a new run only);
+    ``on_evaluation(timesteps, failed, l_per_100km)`` hears each validation (hev sweep reports it)."""
     out = Path(out)
     for name, value in (("timesteps", timesteps), ("n_envs", n_envs)):
         if value is not None and value < 1:
             raise ConfigError(f"--{name.replace('_', '-')} = {value} is not allowed: expected a whole number >= 1")
     overrides = {"total_timesteps": timesteps, "n_envs": n_envs, "vec_env": vec_env}
+    if hyper_overrides:
+        overrides = _merge({k: v for k, v in hyper_overrides.items()}, {k: v for k, v in overrides.items() if v is not None})
     if env_overrides:
-        overrides["env_kwargs"] = dict(env_overrides)
+        overrides["env_kwargs"] = {**overrides.get("env_kwargs", {}), **env_overrides}
     created = not out.exists()
     with _locked(out), _sigterm_as_interrupt():
         try:
@@ -504,7 +514,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
         if best is not None and not (isinstance(best, dict) and {"failed", "soc_corrected_l_per_100km"} <= set(best)):
             raise ConfigError(f"{best_file}: not a selection record (failed, soc_corrected_l_per_100km)")
         remaining = max(int(params["total_timesteps"]) - model.num_timesteps, 0)
-        callback = RunCallback(params, out, best, progress)
+        callback = RunCallback(params, out, best, progress, on_evaluation)
         try:
             if remaining > 0:  # (learning resets the envs, which moves the normalisation statistics)
                 model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False)

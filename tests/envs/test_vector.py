@@ -4,6 +4,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
+from gymnasium.wrappers.common import TimeLimit
 
 from hev_env import Cycle, ConfigError
 from hev_env.envs import ENV_ID, PowerSplitHEVEnv, PowerSplitHEVVectorEnv
@@ -132,7 +133,8 @@ def test_vehicles_ending_together_and_the_time_limit_match_gymnasium():
     for mode in (AutoresetMode.NEXT_STEP, AutoresetMode.SAME_STEP):
         vec = PowerSplitHEVVectorEnv(2, cycle=BLIP, autoreset_mode=mode, max_episode_steps=15,
                                      reward_weights={"terminal_soc": 1.0, "battery": 0.0})
-        ref = gym.vector.SyncVectorEnv([lambda: gym.wrappers.TimeLimit(PowerSplitHEVEnv(
+        # (gymnasium's own class: importing rl_zoo3, as another test does, replaces gym.wrappers.TimeLimit)
+        ref = gym.vector.SyncVectorEnv([lambda: TimeLimit(PowerSplitHEVEnv(
             cycle=BLIP, reward_weights={"terminal_soc": 1.0, "battery": 0.0}), 15) for _ in range(2)],
             autoreset_mode=mode)
         assert_same(vec.reset(seed=3), ref.reset(seed=3))
