@@ -289,8 +289,6 @@ def _soc_list(text: str) -> list[float]:
 
 
 def cmd_train(args) -> int:
-    from .training import train
-
     out = Path(args.out or f"runs/{args.algo}")
     command = "hev " + " ".join(sys.argv[1:]) if sys.argv and sys.argv[0].endswith("hev") else " ".join(sys.argv)
     env_overrides = {}
@@ -298,6 +296,12 @@ def cmd_train(args) -> int:
         env_overrides["vehicle"] = args.vehicle
     if args.cycle:  # train on this one cycle instead of the configured random mix
         env_overrides.update(cycle=args.cycle, training_cycles=[args.cycle])
+    if args.algo == "rllib-ppo":
+        return _train_rllib(args, out, command, env_overrides)
+    if args.env_runners is not None:
+        raise UsageError("--env-runners is for --algo rllib-ppo")
+    from .training import train
+
     try:
         path = train(args.algo, out, args.config, args.timesteps, args.n_envs, args.seed, args.resume, command=command,
                      progress=not args.quiet, env_overrides=env_overrides, vec_env=args.vec_env)
@@ -355,6 +359,23 @@ def cmd_sweep(args) -> int:
     print(f"best: trial {best['trial']} (seed {best['seed']}, validation {best['validation_l_per_100km']:.3f} L/100 km, "
           f"{best['validation_failed']} failed); its policy in {out / 'best_policy'}: "
           f"--controller {sweep.algo}:{out / 'best_policy'}")
+    return 0
+
+
+def _train_rllib(args, out: Path, command: str, env_overrides: dict) -> int:
+    from .rllib import train_rllib
+
+    refused = [name for name, given in (("--config", args.config), ("--resume", args.resume), ("--vec-env", args.vec_env))
+               if given]
+    if refused:
+        raise UsageError(f"{', '.join(refused)}: not for --algo rllib-ppo (its settings are agents/rllib.py's; its "
+                         "vehicles are always batched)")
+    if not env_overrides:  # the shipped configuration's mix of training cycles
+        env_overrides = {"cycle": "random", "training_cycles": ["udds", "stop_and_go", "synthetic"]}
+    path = train_rllib(out, args.timesteps or 100_000, 1 if args.env_runners is None else args.env_runners,
+                       args.n_envs or 16, args.seed, env_overrides, command=command, progress=not args.quiet)
+    if not args.quiet:
+        print(f"trained rllib-ppo in {path}: policy.json; use it as --controller ppo:{path}")
     return 0
 
 
@@ -467,7 +488,8 @@ def build_parser() -> argparse.ArgumentParser:
     ben.set_defaults(func=cmd_benchmark)
 
     tr = sub.add_parser("train", help="train a stable-baselines3 agent on the environment (needs the rl extra)")
-    tr.add_argument("--algo", choices=("ppo", "sac", "td3"), default="ppo", help="the algorithm (default ppo)")
+    tr.add_argument("--algo", choices=("ppo", "sac", "td3", "rllib-ppo"), default="ppo",
+                    help="the algorithm (default ppo; rllib-ppo: RLlib's PPO, the scale extra)")
     tr.add_argument("--config", help="hyperparameter YAML with a section per algorithm (default: the shipped hyperparams.yml)")
     tr.add_argument("--vehicle", help="the vehicle to train on (overrides the config's env_kwargs.vehicle)")
     tr.add_argument("--cycle", help="train on this one cycle, a name or file (default: the config's random mix)")
@@ -477,6 +499,8 @@ def build_parser() -> argparse.ArgumentParser:
                     help="batched (the default): the --n-envs vehicles in this process, one compiled call per step; "
                          "subproc: a process per vehicle (SB3's SubprocVecEnv)")
     tr.add_argument("--seed", type=int, default=0, help="seed of the run: networks, environments, exploration (default 0)")
+    tr.add_argument("--env-runners", type=int, help="rllib-ppo: RLlib's env runner processes, each with --n-envs "
+                                                    "vehicles (default 1)")
     tr.add_argument("--out", help="run folder (default runs/ALGO)")
     tr.add_argument("--resume", action="store_true", help="continue the run in --out from its last checkpoint")
     tr.add_argument("--quiet", action="store_true", help="no progress bar or summary")

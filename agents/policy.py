@@ -156,7 +156,7 @@ def load_policy(folder: str | Path) -> Policy:
 
 
 # --- writing (needs the stable-baselines3 model) ------------------------------------------------
-def _layers_of(modules) -> tuple[list, list]:
+def layers_of(modules) -> tuple[list, list]:
     """(weights, activations) of a chain of torch modules: Linear layers, each followed by at most
     one activation."""
     import torch.nn as nn
@@ -192,34 +192,44 @@ def _actor_of(model, algo: str) -> tuple[list, list, str]:
         output = "unscale"  # the actor ends in Tanh
     else:
         raise ConfigError(f"cannot export a {algo!r} policy: ppo, sac and td3 only")
-    weights, activations = _layers_of(modules)
+    weights, activations = layers_of(modules)
     return weights, activations, output
 
 
 def export_policy(model, algo: str, folder: str | Path, normalizer=None, extra: dict[str, Any] | None = None) -> Path:
     """Write ``model``'s deterministic policy (and ``normalizer``'s observation statistics) to
     ``folder`` as ``policy.json`` + ``weights.npz``, each atomically."""
+    weights, activations, output = _actor_of(model, algo)
+    statistics = None
+    if normalizer is not None and getattr(normalizer, "norm_obs", False):
+        statistics = (normalizer.obs_rms.mean, normalizer.obs_rms.var, float(normalizer.clip_obs),
+                      float(normalizer.epsilon))
+    return export_layers(folder, algo, weights, activations, output, model.action_space,
+                         int(model.observation_space.shape[0]), statistics, extra)
+
+
+def export_layers(folder: str | Path, algo: str, weights: list, activations: list, output: str, space,
+                  observation_size: int, statistics=None, extra: dict[str, Any] | None = None) -> Path:
+    """Write a feed-forward policy (``weights`` as (W, b) per layer) to ``folder``; ``statistics``
+    (mean, var, clip, epsilon) of normalised observations, or None. Both files atomically."""
     from gymnasium import spaces
 
     folder = Path(folder)
-    weights, activations, output = _actor_of(model, algo)
-    space = model.action_space
     action_space = ({"type": "discrete", "n": int(space.n)} if isinstance(space, spaces.Discrete) else
                     {"type": "box", "low": space.low.astype(float).tolist(), "high": space.high.astype(float).tolist()})
     arrays = {}
     for i, (w, b) in enumerate(weights):
         arrays[f"layer{i}_weight"], arrays[f"layer{i}_bias"] = w.astype(np.float64), b.astype(np.float64)
     normalization = None
-    if normalizer is not None and getattr(normalizer, "norm_obs", False):
-        arrays["obs_mean"] = np.asarray(normalizer.obs_rms.mean, dtype=np.float64)
-        arrays["obs_var"] = np.asarray(normalizer.obs_rms.var, dtype=np.float64)
-        normalization = {"clip_obs": float(normalizer.clip_obs), "epsilon": float(normalizer.epsilon)}
+    if statistics is not None:
+        mean, var, clip_obs, epsilon = statistics
+        arrays["obs_mean"], arrays["obs_var"] = np.asarray(mean, dtype=np.float64), np.asarray(var, dtype=np.float64)
+        normalization = {"clip_obs": clip_obs, "epsilon": epsilon}
     from hev_env.envs.observation import NAMES
 
-    size = int(model.observation_space.shape[0])
     meta = {"format": FORMAT, "version": VERSION, "algo": algo, "layers": activations, "output": output,
-            "action_space": action_space, "observation_size": size,
-            "observation_names": list(NAMES) if size == len(NAMES) else None,
+            "action_space": action_space, "observation_size": observation_size,
+            "observation_names": list(NAMES) if observation_size == len(NAMES) else None,
             "normalization": normalization, **(extra or {})}
     write_atomic(folder / WEIGHTS_FILE, lambda tmp: np.savez(tmp, **arrays), suffix=".npz")
     write_atomic(folder / POLICY_FILE, lambda tmp: tmp.write_text(json.dumps(meta, indent=1)))

@@ -9,25 +9,13 @@ vectorization_mode="vector_entry_point")``, that is one PowerSplitHEVVectorEnv o
 (``hev_env:hev_env/PowerSplitHEV-v0``) because the runners are fresh processes that have not
 imported hev_env: with the plain id they fail with "Namespace hev_env not found". Prints the
 mean episode return and the env steps sampled per second of each training iteration.
+``hev train --algo rllib-ppo`` does the same and writes the policy (agents/rllib.py).
 """
 
 import argparse
 import time
 
-
-def config(env_runners: int, vehicles: int, env_config: dict, rollout: int = 64):
-    """The PPO configuration: ``env_runners`` runner processes, each with ``vehicles`` vehicles."""
-    from ray.rllib.algorithms.ppo import PPOConfig
-
-    batch = max(env_runners, 1) * vehicles * rollout
-    return (
-        PPOConfig()
-        .environment("hev_env:hev_env/PowerSplitHEV-v0", env_config=env_config)
-        .env_runners(num_env_runners=env_runners, num_envs_per_env_runner=vehicles,
-                     gym_env_vectorize_mode="vector_entry_point", rollout_fragment_length=rollout)
-        .training(train_batch_size_per_learner=batch, minibatch_size=min(256, batch),
-                  num_epochs=4, lr=3e-4, gamma=0.99)
-    )
+from hev_agents.rllib import ppo_config
 
 
 def main():
@@ -41,7 +29,7 @@ def main():
 
     ray.init(num_cpus=max(2, args.env_runners + 1), include_dashboard=False, log_to_driver=False)
     try:
-        algo = config(args.env_runners, args.vehicles, {"cycle": args.cycle}).build_algo()
+        algo = ppo_config({"cycle": args.cycle}, args.env_runners, args.vehicles).build_algo()
         for i in range(args.iterations):
             start = time.perf_counter()
             result = algo.train()
