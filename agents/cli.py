@@ -344,7 +344,8 @@ def cmd_sweep(args) -> int:
     except KeyboardInterrupt:
         summary = None
     trials = summary["trials"] if summary else []
-    if summary is None or any(t["status"] == "interrupted" for t in trials):  # Tune takes Ctrl-C itself
+    interrupted = summary is None or any(t["status"] == "interrupted" for t in trials)  # Tune takes Ctrl-C itself
+    if interrupted:
         print(f"interrupted; continue with: hev sweep {args.config} --out {out} --resume", file=sys.stderr)
         if summary is None:
             return 130
@@ -355,11 +356,11 @@ def cmd_sweep(args) -> int:
     best = summary["best"]
     if best is None:
         print("no trial selected a policy", file=sys.stderr)
-        return 1
+        return 130 if interrupted else 1
     print(f"best: trial {best['trial']} (seed {best['seed']}, validation {best['validation_l_per_100km']:.3f} L/100 km, "
           f"{best['validation_failed']} failed); its policy in {out / 'best_policy'}: "
           f"--controller {sweep.algo}:{out / 'best_policy'}")
-    return 0
+    return 130 if interrupted else 0
 
 
 def _train_rllib(args, out: Path, command: str, env_overrides: dict) -> int:
@@ -370,10 +371,12 @@ def _train_rllib(args, out: Path, command: str, env_overrides: dict) -> int:
     if refused:
         raise UsageError(f"{', '.join(refused)}: not for --algo rllib-ppo (its settings are agents/rllib.py's; its "
                          "vehicles are always batched)")
-    if not env_overrides:  # the shipped configuration's mix of training cycles
-        env_overrides = {"cycle": "random", "training_cycles": ["udds", "stop_and_go", "synthetic"]}
-    path = train_rllib(out, args.timesteps or 100_000, 1 if args.env_runners is None else args.env_runners,
-                       args.n_envs or 16, args.seed, env_overrides, command=command, progress=not args.quiet)
+    if not args.cycle:  # a mix of training cycles, as the shipped configuration's (held-out ones kept out)
+        env_overrides = {"cycle": "random", "training_cycles": ["udds", "stop_and_go", "synthetic", "synthetic"],
+                         **env_overrides}
+    path = train_rllib(out, 100_000 if args.timesteps is None else args.timesteps,
+                       1 if args.env_runners is None else args.env_runners, 16 if args.n_envs is None else args.n_envs,
+                       args.seed, env_overrides, command=command, progress=not args.quiet)
     if not args.quiet:
         print(f"trained rllib-ppo in {path}: policy.json; use it as --controller ppo:{path}")
     return 0

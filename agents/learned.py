@@ -96,6 +96,7 @@ class LearnedController(SupervisoryController):
         self.name = f"{self.policy.algo}:{path}"
         env_kwargs = self.policy.meta.get("env_kwargs") or {}
         self._min_power_w = float(env_kwargs.get("action_min_power_w", 0.0))
+        self._mode = str(env_kwargs.get("action_mode", "engine_power"))  # the action design it was trained with
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
         from gymnasium import spaces
@@ -112,20 +113,21 @@ class LearnedController(SupervisoryController):
         gym_space = (spaces.Discrete(space["n"]) if space["type"] == "discrete"
                      else spaces.Box(np.float32(space["low"]), np.float32(space["high"])))
         self._cycle = cycle
-        self._actions = _action_map(vehicle, gym_space, self._min_power_w)
+        self._actions = _action_map(vehicle, gym_space, self._min_power_w, getattr(self, "_mode", "engine_power"))
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         from hev_env.envs.observation import from_inputs
 
-        return SupervisoryCommand(*self._actions.command(self.policy.act(from_inputs(s, self._cycle)[self._inputs])))
+        action = self.policy.act(from_inputs(s, self._cycle)[self._inputs])
+        return SupervisoryCommand(*self._actions.command(action, s.demand_power_w))
 
 
-def _action_map(vehicle, space, min_power_w: float):
+def _action_map(vehicle, space, min_power_w: float, mode: str = "engine_power"):
     from hev_env.control.operating_line import operating_line
     from hev_env.envs.actions import ActionMap
 
     return ActionMap.for_space(space, operating_line(vehicle.engine).max_power_w,
-                               vehicle.generator_brake.capacity_nm > 0, min_power_w)
+                               vehicle.generator_brake.capacity_nm > 0, min_power_w, mode)
 
 
 class TrustedSB3Controller(LearnedController):
@@ -142,7 +144,7 @@ class TrustedSB3Controller(LearnedController):
                       stacklevel=2)
         self.policy = _TrustedSB3Policy(model_path, algo)
         self.name = f"{algo}:{path}"
-        self._min_power_w = self.policy.min_power_w
+        self._min_power_w, self._mode = self.policy.min_power_w, self.policy.mode
 
 
 class _TrustedSB3Policy:
@@ -171,6 +173,7 @@ class _TrustedSB3Policy:
             raise ConfigError(f"{configs[0]}: not a run configuration (expected a mapping)")
         env_kwargs = config.get("env_kwargs", {}) or {}
         self.min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
+        self.mode = str(env_kwargs.get("action_mode", "engine_power"))
         norm_path = model_path.parent / "vecnormalize.pkl"
         self.normalizer = None
         if norm_path.exists():

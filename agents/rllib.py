@@ -25,6 +25,7 @@ from typing import Any, Mapping
 import numpy as np
 import yaml
 
+import hev_env
 from hev_env.errors import ConfigError
 from hev_env.files import write_text_atomic
 
@@ -78,13 +79,15 @@ def train_rllib(out: str | Path, timesteps: int = 100_000, env_runners: int = 1,
     from hev_env.envs import PowerSplitHEVEnv
 
     out = Path(out)
-    if (out / "policy.json").exists():
+    if (out / "policy.json").exists() or (out / "config.yaml").exists():
         raise ConfigError(f"{out}: a run is already there; choose another --out")
     for name, value, least in (("timesteps", timesteps, 1), ("env_runners", env_runners, 0), ("n_envs", vehicles, 1)):
         if isinstance(value, bool) or not isinstance(value, int) or value < least:
             raise ConfigError(f"--{name.replace('_', '-')} = {value!r} is not allowed: expected a whole number >= {least}")
     env_kwargs = dict(env_kwargs or {})
-    PowerSplitHEVEnv(**env_kwargs).close()  # a bad vehicle or cycle: one line, before Ray starts
+    probe = PowerSplitHEVEnv(**env_kwargs)  # a bad vehicle or cycle: one line, before Ray starts
+    if not probe.actions.continuous:
+        raise ConfigError("rllib-ppo trains on the continuous actions only (its export writes a Box policy)")
     out.mkdir(parents=True, exist_ok=True)
     params = {"algo": "rllib-ppo", "seed": seed, "total_timesteps": timesteps, "env_runners": env_runners,
               "n_envs": vehicles, "env_kwargs": env_kwargs, **DEFAULTS}
@@ -102,7 +105,10 @@ def train_rllib(out: str | Path, timesteps: int = 100_000, env_runners: int = 1,
                 result = algo.train()
                 iteration += 1
                 runners = result["env_runners"]
-                sampled = int(runners.get("num_env_steps_sampled_lifetime", sampled))
+                if "num_env_steps_sampled_lifetime" not in runners:
+                    raise RuntimeError("RLlib's result has no num_env_steps_sampled_lifetime: this Ray is not one "
+                                       "agents/rllib.py knows")
+                sampled = int(runners["num_env_steps_sampled_lifetime"])
                 writer.writerow([iteration, sampled, runners.get("episode_return_mean", float("nan"))])
                 f.flush()
                 if progress:
@@ -116,7 +122,7 @@ def train_rllib(out: str | Path, timesteps: int = 100_000, env_runners: int = 1,
                 and "/" not in vehicle else None, "control_dt_s": single.control_dt_s, "dt_s": single.dt_s,
                 "env_kwargs": {k: v for k, v in env_kwargs.items() if k not in ("cycle", "training_cycles", "randomize",
                                                                                  "soc_initial")},
-                "timesteps": sampled}
+                "timesteps": sampled, "hev_env_version": hev_env.__version__}
         export_layers(out, "ppo", weights, activations, "clip", single.action_space,
                       int(single.observation_space.shape[0]), None, meta)
     finally:

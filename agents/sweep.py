@@ -1,6 +1,6 @@
 """``hev sweep CONFIG``: seeds x hyperparameters x action designs x vehicles as a Ray Tune experiment.
 
-Every trial is an ordinary ``hev train`` run folder (``OUT/tune/<trial>/run/``) with its own
+Every trial is an ordinary ``hev train`` run folder (``OUT/runs/<trial>/``) with its own
 validation-selected ``best/`` policy. Tune samples the configurations (a grid, random samples, or
 Optuna's TPE through ``OptunaSearch``, each configuration repeated once per seed), stops bad trials
 early on the validation score (ASHA, optional) and runs them on a local Ray instance or a cluster
@@ -14,32 +14,43 @@ The sweep file (YAML, read as data)::
 
     sweep:
       algo: ppo                         # ppo, sac or td3
-      config: configs/ppo_shipped.yml   # the training configuration the space is laid over
+      config: ppo_shipped.yml           # the training configuration (relative to this file, or the folder)
       seeds: [0, 1, 2]
-      search: grid                      # grid, random or optuna
-      num_samples: 8                    # random and optuna: configurations drawn
+      search: random                    # grid (grid and choice domains only), random or optuna
+      num_samples: 4                    # random: draws per grid combination; optuna: configurations
       timesteps: 200000                 # per trial (default: the configuration's)
       cpus_per_trial: 1
-      early_stopping: {grace_period: 2, reduction_factor: 2}   # ASHA, in evaluations; omit for none
+      early_stopping: {grace_period: 2, reduction_factor: 2}   # ASHA, in evaluations (not with optuna)
       space:
         learning_rate: {loguniform: [1.0e-4, 1.0e-3]}
         env_kwargs.action_min_power_w: {grid: [0, 10000]}
         env_kwargs.vehicle: {choice: [escape_hybrid_2005, prius_2010]}
 
 A key of ``space`` is a setting of the algorithm or of the run (``n_steps``, ``gamma``, ...) or an
-environment argument (``env_kwargs.NAME``); each maps to one domain: ``grid`` (every value, in
-every search), ``choice`` (one drawn), ``uniform``, ``loguniform`` (two bounds) or ``randint``
-(low inclusive, high exclusive). Every key and value is checked before any trial starts.
+environment argument (``env_kwargs.NAME``); each maps to one domain: ``grid`` (every value),
+``choice`` (one value drawn per configuration; under ``search: grid`` every value, as a grid),
+``uniform``, ``loguniform`` (two bounds) or ``randint`` (low inclusive, high exclusive). With
+``search: random`` the grids' combinations are each crossed with ``num_samples`` draws of the
+other domains, drawn here from ``seeds[0]`` so that every seed trains the same configurations;
+with ``search: optuna`` a grid is a choice too and Optuna proposes ``num_samples`` configurations.
+Every key and value is checked against the algorithm, the run settings and the environment
+before any trial starts.
 
-The score Tune ranks by is the run's selection rule as one number, lower better: the mean
-SOC-corrected L/100 km on the validation cycles plus ``FAILED_PENALTY_L_PER_100KM`` per validation
-cycle failed (terminated, or not charge-sustaining), so fewer failures always rank first.
+Run folders are ``OUT/runs/<trial>/``, written by the trials themselves: on a cluster ``OUT`` must
+be a folder every node can write (a shared file system). A resumed sweep continues every
+unfinished run from its last checkpoint in that folder.
+
+The score Tune ranks by (and ASHA stops on, and Optuna learns from) is the run's selection rule
+as one number, lower better, for the best policy so far: the mean SOC-corrected L/100 km on the
+validation cycles plus ``FAILED_PENALTY_L_PER_100KM`` per validation cycle failed (terminated, or
+not charge-sustaining). The tables rank by the pair itself: fewest failures, then least fuel.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import itertools
 import math
 import os
 import shutil
@@ -60,8 +71,11 @@ DOMAINS = {"grid": "a list of values", "choice": "a list of values", "uniform": 
            "loguniform": "[low, high], both > 0", "randint": "[low, high), whole numbers"}
 SWEEP_KEYS = ("algo", "config", "seeds", "search", "num_samples", "timesteps", "cpus_per_trial", "early_stopping",
               "space")
+NOT_SWEPT = ("seed", "algo", "env_kwargs")  # the seed is the sweep's seeds; env arguments go as env_kwargs.NAME
 FAILED_PENALTY_L_PER_100KM = 100.0  # per validation cycle failed: more than any car's fuel
 EXPERIMENT = "tune"  # OUT/tune: Tune's experiment folder
+RUNS = "runs"  # OUT/runs/<trial>: the trials' hev train run folders
+PINNED = "sweep.yml"  # OUT/sweep.yml: the sweep file as it started (a resume must not change it)
 
 
 @dataclass
@@ -76,6 +90,7 @@ class Sweep:
     asha: dict | None
     space: dict[str, tuple[str, list]] = field(default_factory=dict)
     source: str = "sweep"
+    text: str = ""  # the file as read (pinned in OUT)
 
     @property
     def keys(self) -> list[str]:
@@ -153,7 +168,16 @@ def load_sweep(path: str | Path) -> Sweep:
         space[str(key)] = _domain(key, domain, source)
     if search == "grid" and any(kind not in ("grid", "choice") for kind, _ in space.values()):
         raise ConfigError(f"{source}: search grid takes grid or choice domains only; use random or optuna for ranges")
-    sweep = Sweep(algo, config, seeds, search, num_samples, timesteps, float(cpus), asha, space, source)
+    for key in space:
+        head, dot, rest = key.partition(".")
+        if key in NOT_SWEPT or (dot and (head != "env_kwargs" or not rest or "." in rest)):
+            raise ConfigError(f"{source}: sweep.space.{key} is not allowed: give settings by name and environment "
+                              "arguments as env_kwargs.NAME (the seed is the sweep's seeds:)")
+    if asha is not None and search == "optuna":
+        raise ConfigError(f"{source}: early_stopping does not go with search optuna (Optuna learns from each "
+                          "configuration's mean over its seeds, which stopping some of them would skew)")
+    sweep = Sweep(algo, config, seeds, search, num_samples, timesteps, float(cpus), asha, space, source,
+                  Path(path).read_text())
     check_sweep(sweep)
     return sweep
 
@@ -175,27 +199,45 @@ def _domain(key, domain, source) -> tuple[str, list]:
 
 
 def _candidates(sweep: Sweep) -> list[dict]:
-    """Values to check: each value of a list, both bounds of a range, over every key (one at a time,
-    plus one combination of every key's first value)."""
-    firsts = {k: v[0] for k, (_, v) in sweep.space.items()}
+    """Values to check: each value of a list, both bounds of a range (as the trials get them:
+    floats for uniform and loguniform), over every key (one at a time, plus one combination of
+    every key's first value)."""
+    def values_of(kind, values):
+        if kind in ("grid", "choice"):
+            return values
+        if kind == "randint":
+            return [values[0], values[1] - 1]
+        return [float(values[0]), float(values[1])]
+
+    firsts = {k: values_of(kind, v)[0] for k, (kind, v) in sweep.space.items()}
     out = [dict(firsts)]
     for key, (kind, values) in sweep.space.items():
-        for value in (values if kind in ("grid", "choice") else [values[0], values[1] - (kind == "randint")]):
+        for value in values_of(kind, values):
             out.append({**firsts, key: value})
     return out
 
 
-def check_sweep(sweep: Sweep) -> None:
-    """Every space key a known setting or environment argument, every value accepted by the
-    training configuration and the environment: before any trial starts."""
-    from .training import check_environment, load_hyperparams
+def evaluations(params: dict) -> int:
+    """Validations a run of ``params`` reports: one every eval_freq steps and one at its end."""
+    return int(params["total_timesteps"] // params.get("eval_freq", 50000)) + 1
 
+
+def check_sweep(sweep: Sweep) -> int:
+    """Every space key a known setting or environment argument, every value accepted by the
+    training configuration and the environment, before any trial starts; returns the most
+    validations a trial reports."""
+    from .training import _check_cycles, _schedule, check_environment, load_hyperparams
+
+    most = 0
     for values in _candidates(sweep):
         overrides = nested(values)
         if sweep.timesteps:
             overrides["total_timesteps"] = sweep.timesteps
         try:
             params = load_hyperparams(sweep.algo, sweep.config, overrides)
+            for key, value in params.items():
+                _schedule(key, value)  # a bad lin_ schedule
+            _check_cycles(params)
             check_environment(params)
         except ConfigError as exc:
             shown = ", ".join(f"{k} = {v!r}" for k, v in values.items())
@@ -203,88 +245,88 @@ def check_sweep(sweep: Sweep) -> None:
         if not params.get("validation_cycles"):
             raise ConfigError(f"{sweep.source}: the training configuration has no validation_cycles: a sweep ranks its "
                               "trials on them")
+        most = max(most, evaluations(params))
+        if sweep.asha and sweep.asha["grace_period"] > evaluations(params):
+            raise ConfigError(f"{sweep.source}: early_stopping.grace_period = {sweep.asha['grace_period']} is more than "
+                              f"the {evaluations(params)} validations a run of {params['total_timesteps']} steps reports "
+                              f"(one per eval_freq = {params.get('eval_freq', 50000)} steps, and one at its end)")
+    return most
+
+
+def configurations(sweep: Sweep) -> list[dict]:
+    """grid and random: every configuration the trials train (each with every seed)."""
+    grids = [(k, v) for k, (kind, v) in sweep.space.items() if kind == "grid" or sweep.search == "grid"]
+    drawn = [(k, kind, v) for k, (kind, v) in sweep.space.items() if not (kind == "grid" or sweep.search == "grid")]
+    rng = np.random.default_rng(sweep.seeds[0])
+    out = []
+    for combination in itertools.product(*[v for _, v in grids]):
+        for _ in range(sweep.num_samples if drawn else 1):
+            values = dict(zip([k for k, _ in grids], combination))
+            for key, kind, v in drawn:
+                if kind == "choice":
+                    values[key] = v[int(rng.integers(len(v)))]
+                elif kind == "uniform":
+                    values[key] = float(rng.uniform(v[0], v[1]))
+                elif kind == "loguniform":
+                    values[key] = float(np.exp(rng.uniform(np.log(v[0]), np.log(v[1]))))
+                else:
+                    values[key] = int(rng.integers(v[0], v[1]))
+            out.append({k: values[k] for k in sweep.space})
+    return out
 
 
 # --- Tune ----------------------------------------------------------------------------------------
 def _param_space(sweep: Sweep) -> dict:
     from ray import tune
 
-    domain = {"grid": tune.grid_search, "choice": tune.choice, "uniform": lambda v: tune.uniform(*v),
+    if sweep.search != "optuna":  # the configurations drawn here, each with every seed
+        return {"space": tune.grid_search(configurations(sweep)), "seed": tune.grid_search(sweep.seeds)}
+    domain = {"grid": tune.choice, "choice": tune.choice, "uniform": lambda v: tune.uniform(*v),
               "loguniform": lambda v: tune.loguniform(*v), "randint": lambda v: tune.randint(*v)}
-    space = {}
-    for key, (kind, values) in sweep.space.items():
-        if sweep.search == "optuna" and kind == "grid":  # a searcher draws: a grid becomes a choice
-            kind = "choice"
-        elif sweep.search == "grid":  # every value of a list
-            kind = "grid"
-        space[key] = domain[kind](values)
-    param_space: dict = {"space": space}
-    if sweep.search != "optuna":  # optuna: the Repeater runs each configuration once per seed
-        param_space["seed"] = tune.grid_search(sweep.seeds)
-    return param_space
+    return {"space": {key: domain[kind](values) for key, (kind, values) in sweep.space.items()}}
 
 
 def score(failed: int, l_per_100km: float) -> float:
     return failed * FAILED_PENALTY_L_PER_100KM + l_per_100km
 
 
-RESUMABLE = ("config.yaml", "command.txt", "eval.csv", "checkpoint", "best")  # what train(resume=True) reads
+def trial_seed(config: dict, sweep: Sweep) -> int:
+    """A trial's seed: its own (grid, random), or its place among its configuration's repeats (optuna)."""
+    if "seed" in config:
+        return int(config["seed"])
+    return sweep.seeds[int(config.get("__trial_index__", 0)) % len(sweep.seeds)]
 
 
-def _stage(run: Path, folder: Path) -> Path:
-    """A copy of what resuming the run needs (its checkpoint is the state just reported)."""
-    for name in RESUMABLE:
-        source = run / name
-        if source.is_dir():
-            shutil.copytree(source, folder / name)
-        elif source.is_file():
-            shutil.copy2(source, folder / name)
-    return folder
-
-
-def _trial(config: dict, sweep: Sweep) -> None:
-    """One trial: an ordinary hev train run in the trial's folder, reporting each validation to
-    Tune with the run's checkpoint, so that a restored sweep continues each run where it was."""
-    import tempfile
-
+def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
+    """One trial: an ordinary hev train run in ``OUT/runs/<trial>``, reporting each validation; a
+    restored trial continues its run from the run's last checkpoint."""
     from ray import tune
 
     from .training import train
 
+    os.chdir(cwd)  # Tune starts trials in a folder of its own: relative paths are the user's
     share_cores(int(max(1, sweep.cpus_per_trial)))
-    seed = config["seed"] if "seed" in config else sweep.seeds[int(config.get("__trial_index__", 0)) % len(sweep.seeds)]
-    out = Path(tune.get_context().get_trial_dir()) / "run"
-    restored = tune.get_checkpoint()
-    if restored is not None:  # a restored sweep: the run as it was at its last report
-        with restored.as_directory() as folder:
-            shutil.rmtree(out, ignore_errors=True)
-            shutil.copytree(folder, out)
-    resume = (out / "checkpoint" / "parameters.pt").is_file()
+    seed = trial_seed(config, sweep)
+    run = Path(out) / RUNS / Path(tune.get_context().get_trial_dir()).name
+    resume = (run / "checkpoint" / "parameters.pt").is_file()
+    best = [math.inf]
 
     def report(timesteps: int, failed: int, l_per_100km: float) -> None:
-        metrics = {"score": score(failed, l_per_100km), "validation_failed": failed,
-                   "validation_l_per_100km": l_per_100km, "timesteps": timesteps, "seed": seed}
-        with tempfile.TemporaryDirectory() as tmp:
-            tune.report(metrics, checkpoint=tune.Checkpoint.from_directory(str(_stage(out, Path(tmp)))))
+        best[0] = min(best[0], score(failed, l_per_100km))  # the selected policy's, as the tables rank
+        tune.report({"score": best[0], "validation_failed": failed, "validation_l_per_100km": l_per_100km,
+                     "timesteps": timesteps, "seed": seed})
 
-    overrides = None if resume else nested(config["space"])
-    train(sweep.algo, out, config=sweep.config, timesteps=None if resume else sweep.timesteps, seed=seed,
-          resume=resume, progress=False, hyper_overrides=overrides, on_evaluation=report,
-          command=f"hev sweep {sweep.source} (seed {seed}, {config['space']})")
+    train(sweep.algo, run, config=sweep.config, timesteps=None if resume else sweep.timesteps, seed=seed,
+          resume=resume, progress=False, hyper_overrides=None if resume else nested(config["space"]),
+          on_evaluation=report, command=f"hev sweep {sweep.source} (seed {seed}, {config['space']})")
 
 
-def _evaluations(sweep: Sweep) -> int:
-    from .training import load_hyperparams
-
-    params = load_hyperparams(sweep.algo, sweep.config, {"total_timesteps": sweep.timesteps})
-    return int(math.ceil(params["total_timesteps"] / params.get("eval_freq", 50000))) + 1
-
-
-def _tuner(sweep: Sweep, out: Path, resume: bool):
+def _tuner(sweep: Sweep, out: Path, resume: bool, most_evaluations: int):
     from ray import tune
 
-    trainable = tune.with_resources(tune.with_parameters(_trial, sweep=sweep), {"cpu": sweep.cpus_per_trial})
-    path = out.resolve() / EXPERIMENT  # (Tune takes absolute paths only)
+    trainable = tune.with_resources(tune.with_parameters(_trial, sweep=sweep, out=str(out), cwd=os.getcwd()),
+                                    {"cpu": sweep.cpus_per_trial})
+    path = out / EXPERIMENT  # (Tune takes absolute paths only)
     if resume:
         if not tune.Tuner.can_restore(str(path)):
             raise ConfigError(f"{out}: no sweep to resume ({path} holds no Tune experiment)")
@@ -292,11 +334,13 @@ def _tuner(sweep: Sweep, out: Path, resume: bool):
     if path.exists():
         raise ConfigError(f"{out}: a sweep is already there; use --resume to continue it or choose another --out")
     scheduler = search_alg = None
+    samples = 1
     if sweep.asha:
         from ray.tune.schedulers import ASHAScheduler
 
-        scheduler = ASHAScheduler(time_attr="training_iteration", max_t=_evaluations(sweep), **sweep.asha)
-    samples = sweep.num_samples if sweep.search != "grid" else 1
+        # stop_last_trials=False: a run that reaches its last validation finishes and writes its policy
+        scheduler = ASHAScheduler(time_attr="training_iteration", max_t=most_evaluations + 1, stop_last_trials=False,
+                                  **sweep.asha)
     if sweep.search == "optuna":
         from ray.tune.search import Repeater
         from ray.tune.search.optuna import OptunaSearch
@@ -305,9 +349,8 @@ def _tuner(sweep: Sweep, out: Path, resume: bool):
         samples = sweep.num_samples * len(sweep.seeds)
     tune_config = tune.TuneConfig(metric="score", mode="min", scheduler=scheduler, search_alg=search_alg,
                                   num_samples=samples)
-    run_config = tune.RunConfig(name=EXPERIMENT, storage_path=str(out.resolve()), verbose=0,
-                                failure_config=tune.FailureConfig(max_failures=0),
-                                checkpoint_config=tune.CheckpointConfig(num_to_keep=1))
+    run_config = tune.RunConfig(name=EXPERIMENT, storage_path=str(out), verbose=0,
+                                failure_config=tune.FailureConfig(max_failures=0))
     return tune.Tuner(trainable, param_space=_param_space(sweep), tune_config=tune_config, run_config=run_config)
 
 
@@ -320,22 +363,27 @@ def _selected(run: Path) -> dict | None:
     return record if isinstance(record, dict) and {"failed", "soc_corrected_l_per_100km"} <= set(record) else None
 
 
-def trial_rows(results, sweep: Sweep) -> list[dict]:
+def _last_line(error) -> str:
+    lines = str(error).strip().splitlines()
+    return lines[-1][:300] if lines else type(error).__name__
+
+
+def trial_rows(results, sweep: Sweep, out: Path) -> list[dict]:
     """A row per trial: its values, seed, status, steps and its selected policy's validation score."""
-    # Tune's saved word on each trial: one still PENDING or RUNNING there was interrupted (a run short
-    # of its steps, finished by Tune without an error, was stopped early by the scheduler)
     from ray.tune import ExperimentAnalysis
 
+    # Tune's saved word on each trial: one still PENDING or RUNNING there was interrupted (a run short
+    # of its steps, finished by Tune without an error, was stopped early by the scheduler)
     try:
         tune_status = {Path(t.path).name: t.status for t in ExperimentAnalysis(results.experiment_path).trials}
     except (OSError, ValueError):
         tune_status = {}
     rows = []
     for result in results:
-        folder = Path(result.path)
+        name = Path(result.path).name
         config = result.config or {}
         metrics = result.metrics or {}
-        run = folder / "run"
+        run = out / RUNS / name
         selected = _selected(run)
         total = None
         if (run / "config.yaml").is_file():
@@ -344,20 +392,21 @@ def trial_rows(results, sweep: Sweep) -> list[dict]:
         steps = metrics.get("timesteps")
         if result.error is not None:
             status = "error"
-        elif tune_status.get(folder.name) in ("PENDING", "RUNNING", "PAUSED"):
+        elif tune_status.get(name) in ("PENDING", "RUNNING", "PAUSED"):
             status = "interrupted"
         elif total is not None and (steps is None or steps < total):
             status = "stopped early"
         else:
             status = "finished"
-        row = {"trial": folder.name, **{k: config.get("space", {}).get(k) for k in sweep.keys},
-               "seed": metrics.get("seed", config.get("seed")), "status": status, "timesteps": steps,
-               "validation_failed": selected["failed"] if selected else None,
-               "validation_l_per_100km": selected["soc_corrected_l_per_100km"] if selected else None,
-               "score": score(selected["failed"], selected["soc_corrected_l_per_100km"]) if selected else None,
-               "error": "" if result.error is None else str(result.error).strip().splitlines()[-1][:300]}
-        rows.append(row)
-    return sorted(rows, key=lambda r: (r["score"] is None, r["score"] if r["score"] is not None else 0.0, r["trial"]))
+        failed = selected["failed"] if selected else None
+        fuel = selected["soc_corrected_l_per_100km"] if selected else None
+        rows.append({"trial": name, **{k: config.get("space", {}).get(k) for k in sweep.keys},
+                     "seed": trial_seed(config, sweep) if config else None, "status": status, "timesteps": steps,
+                     "validation_failed": failed, "validation_l_per_100km": fuel,
+                     "score": score(failed, fuel) if selected else None,
+                     "error": "" if result.error is None else _last_line(result.error)})
+    return sorted(rows, key=lambda r: (r["score"] is None, r["validation_failed"] or 0,
+                                       r["validation_l_per_100km"] or 0.0, r["trial"]))
 
 
 def configuration_rows(rows: list[dict], keys: list[str]) -> list[dict]:
@@ -375,9 +424,9 @@ def configuration_rows(rows: list[dict], keys: list[str]) -> list[dict]:
                     "stopped early": sum(r["status"] == "stopped early" for r in group),
                     "validation_failed_mean": float(np.mean(failed)) if failed else None,
                     "l_per_100km_mean": float(np.mean(fuel)) if fuel else None,
-                    "l_per_100km_min": min(fuel) if fuel else None, "l_per_100km_max": max(fuel) if fuel else None,
-                    "score_mean": float(np.mean([r["score"] for r in scored])) if scored else None})
-    return sorted(out, key=lambda r: (r["score_mean"] is None, r["score_mean"] or 0.0))
+                    "l_per_100km_min": min(fuel) if fuel else None, "l_per_100km_max": max(fuel) if fuel else None})
+    return sorted(out, key=lambda r: (r["l_per_100km_mean"] is None, r["validation_failed_mean"] or 0.0,
+                                      r["l_per_100km_mean"] or 0.0))
 
 
 def _csv(rows: list[dict]) -> str:
@@ -395,7 +444,7 @@ def _markdown(configs: list[dict], keys: list[str], sweep: Sweep) -> str:
 
     lines = [f"# Sweep {sweep.source}: {sweep.algo}, {sweep.search} search, seeds {sweep.seeds}", "",
              "Validation score of each trial's selected policy (SOC-corrected L/100 km on the validation cycles, "
-             f"mean over seeds and min-max; a failed validation cycle adds {FAILED_PENALTY_L_PER_100KM:g}).", ""]
+             "mean over seeds and min-max; ranked by the mean number of validation cycles failed, then fuel).", ""]
     header = keys + ["trials", "with a policy", "errors", "stopped early", "failed (mean)", "L/100 km mean",
                      "L/100 km min-max"]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
@@ -408,40 +457,54 @@ def _markdown(configs: list[dict], keys: list[str], sweep: Sweep) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _export_best(rows: list[dict], results, out: Path) -> dict | None:
-    """Copy the best trial's selected policy (data-only files) to ``out/best_policy``."""
-    best = next((r for r in rows if r["score"] is not None), None)
+BEST_FILES = ("policy.json", "weights.npz", "normalization.npz", "selected.yaml")  # data only
+
+
+def _export_best(rows: list[dict], out: Path) -> dict | None:
+    """Copy the best trial's selected policy (its data files) to ``out/best_policy``; the old one
+    is only removed once the new one is whole."""
+    best = next((r for r in rows if r["score"] is not None and r["status"] != "error"), None)
     if best is None:
         return None
-    source = next(Path(r.path) for r in results if Path(r.path).name == best["trial"]) / "run" / "best"
-    target = out / "best_policy"
-    staging = out / ".best_policy.tmp"
-    shutil.rmtree(staging, ignore_errors=True)
-    shutil.copytree(source, staging, ignore=shutil.ignore_patterns("parameters.pt", "*.pkl"))
+    source = out / RUNS / best["trial"] / "best"
+    target, staging, old = out / "best_policy", out / ".best_policy.new", out / ".best_policy.old"
+    for folder in (staging, old):
+        shutil.rmtree(folder, ignore_errors=True)
+    staging.mkdir()
+    for name in BEST_FILES:
+        if (source / name).is_file():
+            shutil.copy2(source / name, staging / name)
     write_text_atomic(staging / "trial.txt", f"{best['trial']}\n")
-    shutil.rmtree(target, ignore_errors=True)
-    staging.rename(target)  # whole or not at all
+    if target.exists():
+        target.rename(old)
+    staging.rename(target)
+    shutil.rmtree(old, ignore_errors=True)
     return best
 
 
 def run_sweep(sweep: Sweep, out: str | Path, address: str | None = None, resume: bool = False) -> dict:
     """Run (or resume) the sweep into ``out``; returns {"trials", "configurations", "best"}."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = Path(out).resolve()
+    most = check_sweep(sweep)
+    pinned = out / PINNED
+    if resume and pinned.is_file() and pinned.read_text() != sweep.text:
+        raise ConfigError(f"{sweep.source} differs from the file the sweep in {out} started with ({pinned}): a resumed "
+                          "sweep runs as it started (start a new --out for a changed one)")
     os.environ.setdefault("RAY_AIR_NEW_OUTPUT", "0")  # Tune's own tables off (verbose=0): the CLI reports
+    tuner = _tuner(sweep, out, resume, most)
+    out.mkdir(parents=True, exist_ok=True)
+    if not resume:
+        write_text_atomic(pinned, sweep.text)
     connect(address)
-    tuner = _tuner(sweep, out, resume)
     results = tuner.fit()
-    rows = trial_rows(results, sweep)
+    rows = trial_rows(results, sweep, out)
     configs = configuration_rows(rows, sweep.keys)
     write_text_atomic(out / "results.csv", _csv(rows))
     write_text_atomic(out / "results.md", _markdown(configs, sweep.keys, sweep))
-    best = _export_best(rows, results, out)
+    best = _export_best(rows, out)
     return {"trials": rows, "configurations": configs, "best": best}
 
 
 def grid_size(sweep: Sweep) -> int:
-    """Trials a grid sweep runs (configurations x seeds)."""
-    sizes = [len(v) for kind, v in sweep.space.values()]
-    return int(np.prod(sizes or [1])) * len(sweep.seeds)
-
+    """Trials a grid or random sweep runs (configurations x seeds)."""
+    return len(configurations(sweep)) * len(sweep.seeds)

@@ -1,6 +1,17 @@
 """The environment's action: from the agent's numbers to a supervisory command, in one place.
 
-Two spaces (chosen with the environment's ``continuous`` argument, as Gymnasium's CarRacing):
+Two designs (the environment's ``action_mode``) and, for the first, two spaces (its
+``continuous`` argument, as Gymnasium's CarRacing):
+
+* ``engine_power`` (the default): the engine power request itself, continuous or discrete (below);
+* ``torque_split``, ``Box(-1, 1, (2,))``: the share ``u = a0 + 1`` (0 to 2) of the driver's wheel
+  power demand, at the end of the last step, that the engine path delivers - the engine is asked
+  for ``u`` times that power (at the wheels' speed the same share of the wheel torque), the rest
+  comes from MG2 and the battery, and ``u > 1`` charges the battery with the surplus; with no
+  demand (at rest, braking) the engine is asked for nothing. The engine runs on its operating
+  line, as with every design. ``a1 > 0`` asks for the generator brake.
+
+The spaces of ``engine_power``:
 
 * continuous, ``Box(-1, 1, (2,))``: ``a0 > 0`` asks for ``P_min + a0 (P_max - P_min)`` of engine
   power (``a0 <= 0``: engine off, EV), ``P_min`` the environment's ``action_min_power_w`` (0 by
@@ -29,9 +40,19 @@ from ..control import CandidateSet, SupervisoryCommand
 from ..errors import ConfigError
 
 
+ACTION_MODES = ("engine_power", "torque_split")
+MAX_SHARE = 2.0  # torque_split: the engine path may give up to twice the wheels' demand (the rest charges)
+
+
 class ActionMap:
     def __init__(self, max_power_w: float, has_gen_brake: bool, continuous: bool = True, power_levels: int = 24,
-                 min_power_w: float = 0.0):
+                 min_power_w: float = 0.0, mode: str = "engine_power"):
+        if mode not in ACTION_MODES:
+            raise ConfigError(f"action_mode = {mode!r} is not allowed: expected one of {', '.join(ACTION_MODES)}")
+        if mode != "engine_power" and not continuous:
+            raise ConfigError(f"action_mode = {mode!r} is a continuous action: it does not take continuous=False "
+                              "(the discrete candidate set is engine_power's)")
+        self.mode = mode
         whole = isinstance(power_levels, (int, np.integer)) and not isinstance(power_levels, bool)
         if not continuous and not (whole and 2 <= power_levels <= 200):
             raise ConfigError(f"power_levels = {power_levels!r} is not allowed: expected a whole number 2 to 200")
@@ -48,9 +69,10 @@ class ActionMap:
         self.space = spaces.Discrete(candidates.size)
 
     @classmethod
-    def for_space(cls, space, max_power_w: float, has_gen_brake: bool, min_power_w: float = 0.0) -> "ActionMap":
-        """The map that produced ``space`` (a trained policy's action space; ``min_power_w`` from
-        the environment arguments it was trained with)."""
+    def for_space(cls, space, max_power_w: float, has_gen_brake: bool, min_power_w: float = 0.0,
+                  mode: str = "engine_power") -> "ActionMap":
+        """The map that produced ``space`` (a trained policy's action space; ``min_power_w`` and
+        ``mode`` from the environment arguments it was trained with)."""
         if isinstance(space, spaces.Discrete):
             modes = 2 if has_gen_brake else 1
             levels, rest = divmod(int(space.n) - 1, modes)
@@ -59,14 +81,15 @@ class ActionMap:
                                   f"and {modes} mode(s) x power levels: was it trained on a vehicle "
                                   f"{'without' if has_gen_brake else 'with'} a generator brake?")
             return cls(max_power_w, has_gen_brake, continuous=False, power_levels=levels)
-        return cls(max_power_w, has_gen_brake, min_power_w=min_power_w)
+        return cls(max_power_w, has_gen_brake, min_power_w=min_power_w, mode=mode)
 
     def _expected(self) -> str:
         return ("2 finite numbers in [-1, 1]" if self.continuous
                 else f"an integer 0 to {self.power_w.size - 1}")
 
-    def command(self, action) -> tuple[float, bool]:
+    def command(self, action, demand_power_w: float = 0.0) -> tuple[float, bool]:
         """(engine power request [W], generator brake) of an action; ValueError if malformed.
+        ``demand_power_w``: the driver's wheel power demand (torque_split's reference).
         (One action in plain Python: numpy on two numbers would cost the single env more than its
         plant step's Python; :meth:`commands` is the same mapping over a batch.)"""
         if self.continuous:
@@ -74,6 +97,8 @@ class ActionMap:
             a0, a1 = (float(a[0]), float(a[1])) if a.shape == (2,) else (np.nan, np.nan)
             if not (np.isfinite(a0) and np.isfinite(a1)):
                 raise ConfigError(f"action = {action!r} is not allowed: expected {self._expected()}")
+            if self.mode == "torque_split":
+                return min(max(a0 + 1.0, 0.0), MAX_SHARE) * max(demand_power_w, 0.0), a1 > 0.0
             if a0 <= 0.0:
                 return 0.0, a1 > 0.0
             return self.min_power_w + min(a0, 1.0) * (self.max_power_w - self.min_power_w), a1 > 0.0
@@ -83,10 +108,10 @@ class ActionMap:
         k = int(a[0])
         return float(self.power_w[k]), bool(self.gen_brake[k])
 
-    def commands(self, actions, read=None) -> tuple[np.ndarray, np.ndarray]:
+    def commands(self, actions, read=None, demand_power_w=0.0) -> tuple[np.ndarray, np.ndarray]:
         """The engine power requests [W] and generator brakes of a batch of actions, one per row
-        (``read``: a mask of the rows that count, the others' values are ignored); ConfigError
-        naming the first malformed row."""
+        (``read``: a mask of the rows that count, the others' values are ignored; ``demand_power_w``
+        per row, torque_split's reference); ConfigError naming the first malformed row."""
         a = np.asarray(actions)
         rows = "vehicles" if read is None else len(read)
         if self.continuous:
@@ -107,13 +132,20 @@ class ActionMap:
             raise ConfigError(f"action of vehicle {i} = {a[i].tolist()!r} is not allowed: expected {self._expected()}")
         if self.continuous:
             a0 = a[:, 0]
+            if self.mode == "torque_split":
+                share = np.minimum(np.maximum(a0 + 1.0, 0.0), MAX_SHARE)
+                return share * np.maximum(demand_power_w, 0.0), a[:, 1] > 0.0
             power = self.min_power_w + np.minimum(a0, 1.0) * (self.max_power_w - self.min_power_w)
             return np.where(a0 <= 0.0, 0.0, power), a[:, 1] > 0.0
         k = a if read is None else np.where(read, a, 0)
         return self.power_w[k], self.gen_brake[k]
 
-    def action(self, command: SupervisoryCommand) -> np.ndarray | int:
-        """The action nearest to a supervisory command (an array, or an index when discrete)."""
+    def action(self, command: SupervisoryCommand, demand_power_w: float = 0.0) -> np.ndarray | int:
+        """The action nearest to a supervisory command (an array, or an index when discrete;
+        ``demand_power_w`` the reference of torque_split)."""
+        if self.mode == "torque_split":
+            share = command.engine_power_w / demand_power_w if demand_power_w > 0 else 0.0
+            return np.array([min(max(share, 0.0), MAX_SHARE) - 1.0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)
         if self.continuous:
             span = self.max_power_w - self.min_power_w
             a0 = min(max((command.engine_power_w - self.min_power_w) / span, 1e-6), 1.0) if command.engine_power_w > 0 else -1.0

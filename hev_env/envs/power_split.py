@@ -71,6 +71,11 @@ class PowerSplitHEVEnv(gym.Env):
     from 4 kW to ``P_max`` in power-split mode, the rest the same powers in parallel mode: the
     candidate set of ECMS and the DP (``hev_env.envs.actions``).
 
+    ``action_mode="torque_split"``: ``Box(-1, 1, (2,), float32)``, ``a0`` the share ``u = a0 + 1``
+    (0 to 2) of the driver's wheel power demand (at the end of the last step) that the engine path
+    delivers (the engine is asked for ``u`` times it; ``u > 1`` charges with the surplus, no demand
+    asks for nothing), ``a1`` the generator brake as above (``hev_env.envs.actions``).
+
     Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
     from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
     listed in ``info["overrides"]``. A NaN or infinite action raises ``ValueError``.
@@ -138,7 +143,8 @@ class PowerSplitHEVEnv(gym.Env):
     ``gymnasium.make("hev_env/PowerSplitHEV-v0", vehicle="escape_hybrid_2005", cycle="ftp75",
     control_dt_s=1.0, dt_s=0.01, soc_initial=0.6, reward_weights=None, randomize=None,
     training_cycles=("udds", "hwfet", "stop_and_go"), mu_road=1.0, ambient_temp_c=25.0,
-    overrides=None, continuous=True, power_levels=24, action_min_power_w=0.0, render_mode=None)``
+    overrides=None, continuous=True, power_levels=24, action_min_power_w=0.0, action_mode="engine_power",
+    render_mode=None)``
 
     * ``vehicle``: a shipped name, a YAML path or a ``Vehicle``; ``overrides`` dotted-key values.
     * ``cycle``: a cycle name, a CSV/Parquet path, a ``Cycle``, ``"synthetic"`` for a fresh random
@@ -150,7 +156,8 @@ class PowerSplitHEVEnv(gym.Env):
       ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
       of ``power_levels`` engine powers per mode; ``action_min_power_w``: the least power a
-      running engine is asked for under the Box space.
+      running engine is asked for under the Box space; ``action_mode``: ``"engine_power"`` or
+      ``"torque_split"`` (above).
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 
@@ -174,7 +181,7 @@ class PowerSplitHEVEnv(gym.Env):
                  training_cycles=TRAINING_CYCLES, mu_road: float = 1.0, ambient_temp_c: float = 25.0,
                  engine_temp_c: float | None = None,
                  overrides: Mapping[str, Any] | None = None, continuous: bool = True, power_levels: int = 24,
-                 action_min_power_w: float = 0.0, render_mode: str | None = None):
+                 action_min_power_w: float = 0.0, action_mode: str = "engine_power", render_mode: str | None = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode = {render_mode!r} is not allowed: expected one of {self.metadata['render_modes']} or None")
         self.render_mode = render_mode
@@ -190,10 +197,11 @@ class PowerSplitHEVEnv(gym.Env):
         self.randomize = self._check_randomize(randomize)
         self.actions = ActionMap(operating_line(self.vehicle.engine).max_power_w,
                                  self.vehicle.generator_brake.capacity_nm > 0, continuous, power_levels,
-                                 action_min_power_w)
+                                 action_min_power_w, action_mode)
         self.action_space = self.actions.space
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(OBS.SIZE,), dtype=np.float32)
         self.session: DriveSession | None = None
+        self._demand_w = 0.0  # the driver's wheel power demand after the last step (torque_split's reference)
         self._ended: str | None = None
         self._figure = None
 
@@ -264,6 +272,7 @@ class PowerSplitHEVEnv(gym.Env):
         inputs = self.session.inputs()
         # the targets ahead of every control step, looked up once per episode
         self._preview = OBS.preview_speeds(self.session.cycle, np.arange(self.session.n_steps + 1) * self.control_dt_s)
+        self._demand_w = inputs.demand_power_w  # torque_split's reference for the next action
         return self._observe(inputs), self._info(inputs, None, {t: 0.0 for t in TERMS})
 
     # --- stepping -------------------------------------------------------------------------------
@@ -272,7 +281,7 @@ class PowerSplitHEVEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._ended:
             raise RuntimeError(f"the episode has ended ({self._ended}): call reset() before step()")
-        power, gen_brake = self.actions.command(action)
+        power, gen_brake = self.actions.command(action, self._demand_w)
 
         s = self.session
         failure = None
@@ -294,6 +303,7 @@ class PowerSplitHEVEnv(gym.Env):
                              step.target_speed_mps - step.speed_mps, int(step.engine_starts),
                              self._battery_used_j * self._fuel_equivalent_g_per_j, terminated or truncated)
         inputs = s.inputs()
+        self._demand_w = inputs.demand_power_w
         info = self._info(inputs, step, terms, power, gen_brake)
         if failure:
             info["failure"] = failure
@@ -338,7 +348,7 @@ class PowerSplitHEVEnv(gym.Env):
     def action_for(self, command) -> np.ndarray | int:
         """The action that makes this environment serve a ``SupervisoryCommand`` (an index when
         the action space is discrete)."""
-        return self.actions.action(command)
+        return self.actions.action(command, self._demand_w)
 
     # --- rendering ------------------------------------------------------------------------------
     def render(self):

@@ -132,6 +132,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         self._cycle_names = np.full(n, None, dtype=object)
         self._schedule = np.zeros((n, 1, _SCHEDULE))  # per control step, grown to the longest episode
         self._obs = np.zeros((n, OBS.SIZE), dtype=np.float32)
+        self._demand_w = np.zeros(n)  # the driver's wheel power demand after the last step
         self._ended = np.zeros(n, dtype=bool)  # the last step ended the vehicle's episode
         self._started = False
 
@@ -178,6 +179,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         obs, info = self._envs[i].reset(seed=seed, options=options)
         self._adopt(i)
         self._obs[i] = obs
+        self._demand_w[i] = self._envs[i]._demand_w
         self._ended[i] = False
         return obs, info
 
@@ -233,7 +235,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                 raise RuntimeError(f"vehicle {int(np.flatnonzero(self._ended)[0])}'s episode has ended: reset it "
                                    "(options['reset_mask']) before stepping it again")
         active = ~resetting
-        power, gen_brake = self._actions.commands(actions, active)
+        power, gen_brake = self._actions.commands(actions, active, self._demand_w)
         lists, steps = self._lists, self._envs[0].session.steps_per_row
         drive_batch(lists["p"], lists["cp"], lists["tables"], self._x, self._books, self._cs, lists["t"], lists["v"],
                     lists["g"], active, steps, self._envs[0].dt_s, power, gen_brake, self._mu, self._ambient_k,
@@ -283,6 +285,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                                    x[:, PL.S.eng_temp], here[:, 0], after, here[:, 1], warming_up(self._cs))
         obs = OBS.from_inputs(inputs, None, here[:, 2:].T)
         self._obs[active] = obs[active]
+        self._demand_w[active] = inputs.demand_power_w[active]  # torque_split's reference
 
         infos = self._step_infos(active, inputs, rows, terms, power, gen_brake, flags, failures)
         rewards = np.where(active, reward, 0.0)

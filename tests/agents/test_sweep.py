@@ -59,7 +59,7 @@ def test_a_grid_sweep_records_every_trial_exports_the_best_and_restores(tmp_path
     assert all(r["status"] == "finished" and r["timesteps"] == "256" for r in good)
     assert all(r["status"] == "error" and r["error"] for r in bad)
     for r in good:  # each trial an ordinary run folder, with its validation-selected policy
-        run = out / "tune" / r["trial"] / "run"
+        run = out / "runs" / r["trial"]
         assert (run / "config.yaml").is_file() and (run / "best" / "selected.yaml").is_file()
         assert float(r["validation_l_per_100km"]) > 0
     table = (out / "results.md").read_text()
@@ -68,22 +68,27 @@ def test_a_grid_sweep_records_every_trial_exports_the_best_and_restores(tmp_path
     assert summary["best"]["trial"] == min(good, key=lambda r: float(r["score"]))["trial"]
     assert not list((out / "best_policy").glob("*.pt"))  # data only
 
+    assert (out / "sweep.yml").read_text() == path.read_text()  # pinned
     again = run_sweep(load_sweep(path), out, resume=True)  # Tune's restore: nothing left to run
     assert [(r["trial"], r["status"]) for r in again["trials"]] == [(r["trial"], r["status"]) for r in summary["trials"]]
     with pytest.raises(ConfigError, match="a sweep is already there; use --resume"):
         run_sweep(load_sweep(path), out)
+    path.write_text(path.read_text().replace("seeds: [0, 1]", "seeds: [0, 1, 2]"))
+    with pytest.raises(ConfigError, match="differs from the file the sweep in .* started with"):
+        run_sweep(load_sweep(path), out, resume=True)
 
 
-def test_optuna_with_early_stopping_repeats_each_configuration_per_seed(tmp_path, local_ray):
-    path = sweep_file(tmp_path, "  seeds: [3, 4]\n  search: optuna\n  num_samples: 1\n"
-                                "  early_stopping: {grace_period: 1, reduction_factor: 2}\n"
+@pytest.mark.parametrize("search", ["optuna", "random"])
+def test_drawn_configurations_are_the_same_for_every_seed(tmp_path, local_ray, search):
+    extra = "" if search == "optuna" else "  early_stopping: {grace_period: 1, reduction_factor: 2}\n"
+    path = sweep_file(tmp_path, f"  seeds: [3, 4]\n  search: {search}\n  num_samples: 1\n{extra}"
                                 "  space:\n    learning_rate: {loguniform: [1.0e-4, 1.0e-3]}\n")
     summary = run_sweep(load_sweep(path), tmp_path / "out")
     trials = summary["trials"]
     assert sorted(t["seed"] for t in trials) == [3, 4]
     assert len({t["learning_rate"] for t in trials}) == 1 and 1e-4 <= trials[0]["learning_rate"] <= 1e-3
     assert all(t["status"] in ("finished", "stopped early") for t in trials)
-    assert summary["configurations"][0]["trials"] == 2
+    assert summary["configurations"][0]["trials"] == 2 and summary["configurations"][0]["with a policy"] == 2
 
 
 @pytest.mark.parametrize("body, words", [
@@ -95,6 +100,12 @@ def test_optuna_with_early_stopping_repeats_each_configuration_per_seed(tmp_path
     ("  space:\n    gamma: 0.9\n", "sweep.space.gamma = 0.9 is not allowed"),
     ("  seeds: [1, 1]\n", "expected a list of different whole numbers"),
     ("  searches: grid\n", "sweep.searches is not a sweep setting"),
+    ("  space:\n    seed: {grid: [1, 2]}\n", "sweep.space.seed is not allowed"),
+    ("  space:\n    gamma.x: {grid: [1]}\n", "sweep.space.gamma.x is not allowed"),
+    ("  space:\n    learning_rate: {grid: [lin_x]}\n", "learning_rate: 'lin_x' is not allowed"),
+    ("  search: optuna\n  early_stopping: {grace_period: 1}\n  space:\n    gamma: {uniform: [0.9, 0.99]}\n",
+     "early_stopping does not go with search optuna"),
+    ("  early_stopping: {grace_period: 9}\n", "early_stopping.grace_period = 9 is more than the 3 validations"),
 ])
 def test_bad_sweep_files_are_refused_in_one_line_before_ray_starts(tmp_path, capsys, body, words):
     path = sweep_file(tmp_path, body)

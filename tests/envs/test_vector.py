@@ -6,6 +6,7 @@ import pytest
 from gymnasium.vector import AutoresetMode
 from gymnasium.wrappers.common import TimeLimit
 
+import hev_env
 from hev_env import Cycle, ConfigError
 from hev_env.envs import ENV_ID, PowerSplitHEVEnv, PowerSplitHEVVectorEnv
 from hev_env.envs import observation as OBS
@@ -254,3 +255,35 @@ def test_infos_are_copies_not_views_of_the_batch():
         vec.step(actions)
     np.testing.assert_array_equal(first["fuel_g"], fuel)
     np.testing.assert_array_equal(first["speed_mps"], speed)
+
+
+def test_the_torque_split_design_asks_the_engine_for_a_share_of_the_demand():
+    """action_mode="torque_split": u = a0 + 1 times the driver's wheel power demand after the last
+    step, in the single env and (equal to the bit) in the batch; the rule's commands round-trip."""
+    env = PowerSplitHEVEnv(cycle="stop_and_go", action_mode="torque_split")
+    env.reset(seed=0)
+    rng = np.random.default_rng(3)
+    seen = 0
+    for _ in range(80):
+        demand = env.session.inputs().demand_power_w
+        a0 = float(np.float32(rng.uniform(-1.0, 1.0)))  # (the action is float32)
+        _, _, _, _, info = env.step(np.array([a0, -1.0], dtype=np.float32))
+        assert info["engine_power_request_w"] == (a0 + 1.0) * max(demand, 0.0)
+        seen += demand > 1000.0
+    assert seen > 10  # the car was driven
+    command = hev_env.control.SupervisoryCommand(3000.0, False)
+    demand = env.session.inputs().demand_power_w
+    if demand > 1500.0:
+        a = env.action_for(command)
+        assert env.actions.command(a, demand)[0] == pytest.approx(3000.0, rel=1e-6)
+    kw = dict(cycle="random", training_cycles=("stop_and_go", BLIP), action_mode="torque_split")
+    vec = PowerSplitHEVVectorEnv(2, **kw)
+    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
+    assert_same(vec.reset(seed=2), ref.reset(seed=2))
+    for t in range(60):
+        actions = rng.uniform(-1.0, 1.0, size=(2, 2)).astype(np.float32)
+        assert_same(vec.step(actions), ref.step(actions), f"step {t}")
+    with pytest.raises(ConfigError, match="action_mode = 'torque_split' is a continuous action"):
+        PowerSplitHEVEnv(action_mode="torque_split", continuous=False)
+    with pytest.raises(ConfigError, match="action_mode = 'share' is not allowed: expected one of engine_power, torque_split"):
+        PowerSplitHEVEnv(action_mode="share")
