@@ -127,7 +127,8 @@ def _help(argv, capsys) -> str:
 
 def test_help_texts(capsys):
     train = _help(["train"], capsys)
-    assert "--algo {ppo,sac,td3} the algorithm" in train
+    assert "--algo {ppo,sac,td3,rllib-ppo} the algorithm" in train and "--env-runners ENV_RUNNERS rllib-ppo" in train
+    assert "--vec-env {batched,subproc} batched (the default)" in train
     assert "--seed SEED seed of the run" in train and "--quiet no progress bar or summary" in train
     assert "--vehicle VEHICLE the vehicle to train on" in train and "--cycle CYCLE train on this one cycle" in train
     for command in ("simulate", "validate"):
