@@ -306,7 +306,9 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                 self._publish([i])
                 infos = self._add_info(infos, info, i)
             infos.update(final)
-        return self._obs.copy(), rewards, terminated, truncated, _without_empty(infos)
+        if resetting.any() or (self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any()):
+            infos = _without_empty(infos)  # (only then can a step key have no vehicle)
+        return self._obs.copy(), rewards, terminated, truncated, infos
 
     def _step_infos(self, active, inputs, rows, terms, power, gen_brake, flags, failures) -> dict:
         """The single env's step info, as Gymnasium's vector envs batch it: arrays with ``_key``
