@@ -11,6 +11,11 @@ Two designs (the environment's ``action_mode``) and, for the first, two spaces (
   demand (at rest, braking) the engine is asked for nothing. The engine runs on its operating
   line, as with every design. ``a1 > 0`` asks for the generator brake.
 
+* ``equivalence_factor``, ``Box(-1, 1, (1,))``: the agent sets ECMS's equivalence factor ``s``
+  (1 at ``a0 = -1`` to 5 at ``+1``, linearly) and the operating point of least ``fuel power +
+  s * battery chemical power`` is taken over ECMS's candidate set, with its start/stop hysteresis
+  (``hev_env.control.equivalent_fuel``): RL-adapted ECMS.
+
 The spaces of ``engine_power``:
 
 * continuous, ``Box(-1, 1, (2,))``: ``a0 > 0`` asks for ``P_min + a0 (P_max - P_min)`` of engine
@@ -40,8 +45,9 @@ from ..control import CandidateSet, SupervisoryCommand
 from ..errors import ConfigError
 
 
-ACTION_MODES = ("engine_power", "torque_split")
+ACTION_MODES = ("engine_power", "torque_split", "equivalence_factor")
 MAX_SHARE = 2.0  # torque_split: the engine path may give up to twice the wheels' demand (the rest charges)
+EQUIVALENCE_RANGE = (1.0, 5.0)  # equivalence_factor: s for a0 = -1 and +1 (ECMS's runs between about 1.5 and 4)
 
 
 class ActionMap:
@@ -62,7 +68,7 @@ class ActionMap:
             raise ConfigError(f"action_min_power_w = {min_power_w!r} is not allowed: expected 0 <= it < the engine's "
                               f"peak power {self.max_power_w:.0f} W")
         if self.continuous:
-            self.space = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+            self.space = spaces.Box(-1.0, 1.0, shape=(1 if mode == "equivalence_factor" else 2,), dtype=np.float32)
             return
         candidates = CandidateSet.build(self.max_power_w, has_gen_brake, int(power_levels))
         self.power_w, self.gen_brake = candidates.power_w, candidates.parallel
@@ -84,8 +90,18 @@ class ActionMap:
         return cls(max_power_w, has_gen_brake, min_power_w=min_power_w, mode=mode)
 
     def _expected(self) -> str:
-        return ("2 finite numbers in [-1, 1]" if self.continuous
-                else f"an integer 0 to {self.power_w.size - 1}")
+        if not self.continuous:
+            return f"an integer 0 to {self.power_w.size - 1}"
+        return "1 finite number in [-1, 1]" if self.mode == "equivalence_factor" else "2 finite numbers in [-1, 1]"
+
+    def equivalence(self, action) -> float:
+        """equivalence_factor: the factor ``s`` of an action (``EQUIVALENCE_RANGE`` over a0 in [-1, 1])."""
+        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        a0 = float(a[0]) if a.shape == (1,) else np.nan
+        if not np.isfinite(a0):
+            raise ConfigError(f"action = {action!r} is not allowed: expected {self._expected()}")
+        low, high = EQUIVALENCE_RANGE
+        return low + (min(max(a0, -1.0), 1.0) + 1.0) * 0.5 * (high - low)
 
     def command(self, action, demand_power_w: float = 0.0) -> tuple[float, bool]:
         """(engine power request [W], generator brake) of an action; ValueError if malformed.
@@ -115,9 +131,11 @@ class ActionMap:
         a = np.asarray(actions)
         rows = "vehicles" if read is None else len(read)
         if self.continuous:
-            if a.shape != (a.shape[0] if read is None else rows, 2) or not np.issubdtype(a.dtype, np.number):
+            width = self.space.shape[0]
+            if a.ndim != 2 or a.shape != (a.shape[0] if read is None else rows, width) or \
+                    not np.issubdtype(a.dtype, np.number):
                 raise ConfigError(f"actions of shape {a.shape} and type {a.dtype} are not allowed: expected numbers "
-                                  f"of shape ({rows}, 2)")
+                                  f"of shape ({rows}, {width})")
             a = a.astype(np.float64, copy=False)
             bad = ~np.isfinite(a).all(axis=1)
         else:
@@ -130,6 +148,9 @@ class ActionMap:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise ConfigError(f"action of vehicle {i} = {a[i].tolist()!r} is not allowed: expected {self._expected()}")
+        if self.mode == "equivalence_factor":  # the factors: the env's chooser makes the commands
+            low, high = EQUIVALENCE_RANGE
+            return low + (np.minimum(np.maximum(a[:, 0], -1.0), 1.0) + 1.0) * 0.5 * (high - low), None
         if self.continuous:
             a0 = a[:, 0]
             if self.mode == "torque_split":
@@ -143,6 +164,8 @@ class ActionMap:
     def action(self, command: SupervisoryCommand, demand_power_w: float = 0.0) -> np.ndarray | int:
         """The action nearest to a supervisory command (an array, or an index when discrete;
         ``demand_power_w`` the reference of torque_split)."""
+        if self.mode == "equivalence_factor":
+            raise ConfigError("action_mode equivalence_factor: an action is an equivalence factor, not a command")
         if self.mode == "torque_split":
             share = command.engine_power_w / demand_power_w if demand_power_w > 0 else 0.0
             return np.array([min(max(share, 0.0), MAX_SHARE) - 1.0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)

@@ -11,6 +11,7 @@ from gymnasium import spaces
 
 from ..control import SocTarget, accounting
 from ..control.layout import OVERRIDE_NAMES
+from ..control.equivalent_fuel import EquivalentFuelChooser
 from ..control.operating_line import operating_line
 from ..cycles import Cycle, load_cycle
 from ..cycles.synthetic import synthetic_cycle
@@ -75,6 +76,11 @@ class PowerSplitHEVEnv(gym.Env):
     (0 to 2) of the driver's wheel power demand (at the end of the last step) that the engine path
     delivers (the engine is asked for ``u`` times it; ``u > 1`` charges with the surplus, no demand
     asks for nothing), ``a1`` the generator brake as above (``hev_env.envs.actions``).
+
+    ``action_mode="equivalence_factor"``: ``Box(-1, 1, (1,), float32)``, ``a0`` ECMS's equivalence
+    factor ``s`` (1 at -1 to 5 at +1); the operating point of least fuel power + s * battery
+    chemical power over ECMS's candidate set is taken, with its start/stop hysteresis
+    (``hev_env.control.equivalent_fuel``): RL-adapted ECMS.
 
     Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
     from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
@@ -156,8 +162,8 @@ class PowerSplitHEVEnv(gym.Env):
       ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
       of ``power_levels`` engine powers per mode; ``action_min_power_w``: the least power a
-      running engine is asked for under the Box space; ``action_mode``: ``"engine_power"`` or
-      ``"torque_split"`` (above).
+      running engine is asked for under the Box space; ``action_mode``: ``"engine_power"``,
+      ``"torque_split"`` or ``"equivalence_factor"`` (above).
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 
@@ -273,6 +279,9 @@ class PowerSplitHEVEnv(gym.Env):
         # the targets ahead of every control step, looked up once per episode
         self._preview = OBS.preview_speeds(self.session.cycle, np.arange(self.session.n_steps + 1) * self.control_dt_s)
         self._demand_w = inputs.demand_power_w  # torque_split's reference for the next action
+        self._inputs = inputs  # what equivalence_factor's chooser sees
+        if self.actions.mode == "equivalence_factor":
+            self._chooser = EquivalentFuelChooser(vehicle, self.control_dt_s)
         return self._observe(inputs), self._info(inputs, None, {t: 0.0 for t in TERMS})
 
     # --- stepping -------------------------------------------------------------------------------
@@ -281,7 +290,10 @@ class PowerSplitHEVEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._ended:
             raise RuntimeError(f"the episode has ended ({self._ended}): call reset() before step()")
-        power, gen_brake = self.actions.command(action, self._demand_w)
+        if self.actions.mode == "equivalence_factor":  # the agent's factor, ECMS's choice of operating point
+            power, gen_brake = self._chooser.choose(self._inputs, self.actions.equivalence(action))
+        else:
+            power, gen_brake = self.actions.command(action, self._demand_w)
 
         s = self.session
         failure = None
@@ -303,7 +315,7 @@ class PowerSplitHEVEnv(gym.Env):
                              step.target_speed_mps - step.speed_mps, int(step.engine_starts),
                              self._battery_used_j * self._fuel_equivalent_g_per_j, terminated or truncated)
         inputs = s.inputs()
-        self._demand_w = inputs.demand_power_w
+        self._demand_w, self._inputs = inputs.demand_power_w, inputs
         info = self._info(inputs, step, terms, power, gen_brake)
         if failure:
             info["failure"] = failure

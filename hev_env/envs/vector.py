@@ -23,7 +23,7 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ..control import SocTarget
+from ..control import SocTarget, SupervisoryInput
 from ..control import layout as CL
 from ..control.layout import OVERRIDE_NAMES
 from ..control.loop import drive_batch, set_vehicle, vehicle_list
@@ -133,6 +133,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         self._schedule = np.zeros((n, 1, _SCHEDULE))  # per control step, grown to the longest episode
         self._obs = np.zeros((n, OBS.SIZE), dtype=np.float32)
         self._demand_w = np.zeros(n)  # the driver's wheel power demand after the last step
+        self._seen: list = [None] * n  # equivalence_factor: each vehicle's SupervisoryInput after its last step
         self._ended = np.zeros(n, dtype=bool)  # the last step ended the vehicle's episode
         self._started = False
 
@@ -180,6 +181,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         self._adopt(i)
         self._obs[i] = obs
         self._demand_w[i] = self._envs[i]._demand_w
+        self._seen[i] = self._envs[i]._inputs
         self._ended[i] = False
         return obs, info
 
@@ -236,6 +238,10 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                                    "(options['reset_mask']) before stepping it again")
         active = ~resetting
         power, gen_brake = self._actions.commands(actions, active, self._demand_w)
+        if gen_brake is None:  # equivalence_factor: the factors; each vehicle's chooser picks (Python per vehicle)
+            factors, power, gen_brake = power, np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=bool)
+            for i in np.flatnonzero(active):
+                power[i], gen_brake[i] = self._envs[i]._chooser.choose(self._seen[i], float(factors[i]))
         lists, steps = self._lists, self._envs[0].session.steps_per_row
         drive_batch(lists["p"], lists["cp"], lists["tables"], self._x, self._books, self._cs, lists["t"], lists["v"],
                     lists["g"], active, steps, self._envs[0].dt_s, power, gen_brake, self._mu, self._ambient_k,
@@ -286,6 +292,9 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         obs = OBS.from_inputs(inputs, None, here[:, 2:].T)
         self._obs[active] = obs[active]
         self._demand_w[active] = inputs.demand_power_w[active]  # torque_split's reference
+        if self._actions.mode == "equivalence_factor":  # what each vehicle's chooser sees next
+            for i in np.flatnonzero(active):
+                self._seen[i] = SupervisoryInput._make(field[i] for field in inputs)
 
         infos = self._step_infos(active, inputs, rows, terms, power, gen_brake, flags, failures)
         rewards = np.where(active, reward, 0.0)
