@@ -354,6 +354,8 @@ class RunCallback(BaseCallback):
                             desc=f"{self.params['algo']} training", file=sys.stderr)
 
     def _on_step(self):
+        if _STOP_REQUESTED:
+            raise KeyboardInterrupt  # (train() saves the checkpoint)
         n = self.model.num_timesteps
         if self.bar is not None:
             self.bar.update(n - self.bar.n)
@@ -414,21 +416,32 @@ def _locked(out: Path):
         handle.close()
 
 
-@contextmanager
-def _sigterm_as_interrupt():
-    """SIGTERM (a scheduler stopping the job) ends the run like Ctrl-C: with a checkpoint."""
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
+_STOP_REQUESTED: list = []  # a SIGTERM or Ctrl-C came: the run stops at its next step
 
+
+@contextmanager
+def _stop_requests():
+    """SIGTERM (a scheduler stopping the job) and Ctrl-C end the run like an interrupt, with a
+    checkpoint, at the next training step: raised there, not wherever the signal lands (inside the
+    compiled batch's argument unboxing it would surface as a TypeError). A second Ctrl-C interrupts
+    at once."""
+    def request(signum, frame):
+        if _STOP_REQUESTED and signum == signal.SIGINT:
+            raise KeyboardInterrupt
+        _STOP_REQUESTED.append(signum)
+
+    _STOP_REQUESTED.clear()
     try:
-        previous = signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:  # not the main thread: leave signals alone
+        previous = {sig: signal.signal(sig, request) for sig in (signal.SIGTERM, signal.SIGINT)}
+    except ValueError:  # not the main thread (a Ray Tune trial): leave signals alone
         yield
         return
     try:
         yield
     finally:
-        signal.signal(signal.SIGTERM, previous)
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+        _STOP_REQUESTED.clear()
 
 
 def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) -> dict:
@@ -499,7 +512,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
     if env_overrides:
         overrides["env_kwargs"] = {**overrides.get("env_kwargs", {}), **env_overrides}
     created = not out.exists()
-    with _locked(out), _sigterm_as_interrupt():
+    with _locked(out), _stop_requests():
         try:
             params = _run_params(algo, out, config, overrides, seed, resume)
         except ConfigError:
