@@ -287,3 +287,21 @@ def test_the_torque_split_design_asks_the_engine_for_a_share_of_the_demand():
         PowerSplitHEVEnv(action_mode="torque_split", continuous=False)
     with pytest.raises(ConfigError, match="action_mode = 'share' is not allowed: expected one of engine_power, torque_split"):
         PowerSplitHEVEnv(action_mode="share")
+
+
+def test_ctrl_c_while_stepping_is_a_keyboard_interrupt():
+    """The signal waits for the compiled call: raised inside numba's argument unboxing it would
+    surface as a TypeError."""
+    import os
+    import signal
+    import threading
+
+    vec = PowerSplitHEVVectorEnv(8, cycle="ftp75")
+    vec.reset(seed=0)
+    actions = np.zeros((8, 2), dtype=np.float32)
+    for trial in range(20):
+        threading.Timer(0.005 + 0.002 * trial, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+        with pytest.raises(KeyboardInterrupt):
+            for _ in range(2000):
+                vec.step(actions)
+    vec.step(actions)  # and the batch steps on
