@@ -299,9 +299,13 @@ def test_ctrl_c_while_stepping_is_a_keyboard_interrupt():
     vec = PowerSplitHEVVectorEnv(8, cycle="ftp75")
     vec.reset(seed=0)
     actions = np.zeros((8, 2), dtype=np.float32)
-    for trial in range(20):
-        threading.Timer(0.005 + 0.002 * trial, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
-        with pytest.raises(KeyboardInterrupt):
-            for _ in range(2000):
-                vec.step(actions)
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # (an earlier test's Ray may have its own)
+    try:
+        for trial in range(20):
+            threading.Timer(0.005 + 0.002 * trial, lambda: os.kill(os.getpid(), signal.SIGINT)).start()
+            with pytest.raises(KeyboardInterrupt):
+                for _ in range(2000):
+                    vec.step(actions)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     vec.step(actions)  # and the batch steps on
