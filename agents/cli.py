@@ -394,7 +394,8 @@ def cmd_export_policy(args) -> int:
     out = Path(args.out or args.folder)
     try:
         export_policy(sb3_policy.model, args.algo, out, sb3_policy.normalizer,
-                      {"vehicle": args.vehicle, "control_dt_s": args.control_dt, "converted_from": str(args.folder)})
+                      {"vehicle": args.vehicle, "control_dt_s": args.control_dt, "converted_from": str(args.folder),
+                       "env_kwargs": {"action_mode": controller._mode, "action_min_power_w": controller._min_power_w}})
     except OSError as exc:
         raise UsageError(f"{out}: cannot write: {exc.strerror or exc}") from None
     print(f"wrote {out / 'policy.json'} and {out / 'weights.npz'}; use it as --controller {args.algo}:{out}")

@@ -35,7 +35,7 @@ def require_ray():
     try:
         import ray
     except ImportError:
-        raise ConfigError("the Ray backend needs Ray: pip install -e '.[scale]' (or pip install 'ray>=2.9')") from None
+        raise ConfigError("the Ray backend needs Ray: pip install -e '.[scale]' (or pip install 'ray[rllib]>=2.61,<3' optuna)") from None
     return ray
 
 

@@ -309,12 +309,17 @@ def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
     seed = trial_seed(config, sweep)
     run = Path(out) / RUNS / Path(tune.get_context().get_trial_dir()).name
     resume = (run / "checkpoint" / "parameters.pt").is_file()
-    best = [math.inf]
+    before = _selected(run) if resume else None  # a resumed run's best so far
+    best = [score(before["failed"], before["soc_corrected_l_per_100km"]) if before else math.inf]
 
     def report(timesteps: int, failed: int, l_per_100km: float) -> None:
         best[0] = min(best[0], score(failed, l_per_100km))  # the selected policy's, as the tables rank
+        # ASHA's clock: the run's validations so far, from its eval.csv (a resumed trial's Tune
+        # iterations start again at 1)
+        with open(run / "eval.csv") as f:
+            validations = len({line.split(",", 1)[0] for line in f.readlines()[1:]})
         tune.report({"score": best[0], "validation_failed": failed, "validation_l_per_100km": l_per_100km,
-                     "timesteps": timesteps, "seed": seed})
+                     "timesteps": timesteps, "seed": seed, "validations": validations})
 
     train(sweep.algo, run, config=sweep.config, timesteps=None if resume else sweep.timesteps, seed=seed,
           resume=resume, progress=False, hyper_overrides=None if resume else nested(config["space"]),
@@ -339,7 +344,7 @@ def _tuner(sweep: Sweep, out: Path, resume: bool, most_evaluations: int):
         from ray.tune.schedulers import ASHAScheduler
 
         # stop_last_trials=False: a run that reaches its last validation finishes and writes its policy
-        scheduler = ASHAScheduler(time_attr="training_iteration", max_t=most_evaluations + 1, stop_last_trials=False,
+        scheduler = ASHAScheduler(time_attr="validations", max_t=most_evaluations + 1, stop_last_trials=False,
                                   **sweep.asha)
     if sweep.search == "optuna":
         from ray.tune.search import Repeater

@@ -508,7 +508,7 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
             raise ConfigError(f"--{name.replace('_', '-')} = {value} is not allowed: expected a whole number >= 1")
     overrides = {"total_timesteps": timesteps, "n_envs": n_envs, "vec_env": vec_env}
     if hyper_overrides:
-        overrides = _merge({k: v for k, v in hyper_overrides.items()}, {k: v for k, v in overrides.items() if v is not None})
+        overrides = _merge(dict(hyper_overrides), {k: v for k, v in overrides.items() if v is not None})
     if env_overrides:
         overrides["env_kwargs"] = {**overrides.get("env_kwargs", {}), **env_overrides}
     created = not out.exists()
@@ -533,6 +533,8 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
                 model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False)
             callback.init_callback(model)
             callback.evaluate(model.num_timesteps)  # every run ends with an evaluation
+            if _STOP_REQUESTED:  # (a stop asked for during the last evaluation)
+                raise KeyboardInterrupt
         except KeyboardInterrupt:
             save_checkpoint(model, params, out)
             print(f"interrupted at {model.num_timesteps} steps; checkpoint saved in {out / 'checkpoint'}", file=sys.stderr)

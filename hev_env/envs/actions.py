@@ -1,13 +1,13 @@
 """The environment's action: from the agent's numbers to a supervisory command, in one place.
 
-Two designs (the environment's ``action_mode``) and, for the first, two spaces (its
+Three designs (the environment's ``action_mode``) and, for the first, two spaces (its
 ``continuous`` argument, as Gymnasium's CarRacing):
 
 * ``engine_power`` (the default): the engine power request itself, continuous or discrete (below);
-* ``torque_split``, ``Box(-1, 1, (2,))``: the share ``u = a0 + 1`` (0 to 2) of the driver's wheel
-  power demand, at the end of the last step, that the engine path delivers - the engine is asked
-  for ``u`` times that power (at the wheels' speed the same share of the wheel torque), the rest
-  comes from MG2 and the battery, and ``u > 1`` charges the battery with the surplus; with no
+* ``torque_split``, ``Box(-1, 1, (2,))``: the engine is asked for ``u = a0 + 1`` (0 to 2) times the
+  driver's wheel power demand at the end of the last step (at the wheels' speed the same share of
+  the wheel torque, before the engine path's losses); MG2 and the battery give the rest, and
+  ``u > 1`` charges the battery with the surplus; with no
   demand (at rest, braking) the engine is asked for nothing. The engine runs on its operating
   line, as with every design. ``a1 > 0`` asks for the generator brake.
 
@@ -58,6 +58,9 @@ class ActionMap:
         if mode != "engine_power" and not continuous:
             raise ConfigError(f"action_mode = {mode!r} is a continuous action: it does not take continuous=False "
                               "(the discrete candidate set is engine_power's)")
+        if mode != "engine_power" and min_power_w:
+            raise ConfigError(f"action_min_power_w = {min_power_w!r} is engine_power's floor: action_mode {mode!r} "
+                              "does not take it")
         self.mode = mode
         whole = isinstance(power_levels, (int, np.integer)) and not isinstance(power_levels, bool)
         if not continuous and not (whole and 2 <= power_levels <= 200):
@@ -87,7 +90,11 @@ class ActionMap:
                                   f"and {modes} mode(s) x power levels: was it trained on a vehicle "
                                   f"{'without' if has_gen_brake else 'with'} a generator brake?")
             return cls(max_power_w, has_gen_brake, continuous=False, power_levels=levels)
-        return cls(max_power_w, has_gen_brake, min_power_w=min_power_w, mode=mode)
+        made = cls(max_power_w, has_gen_brake, min_power_w=min_power_w, mode=mode)
+        if tuple(space.shape) != made.space.shape:
+            raise ConfigError(f"a policy of {space.shape[0]} action numbers does not fit action_mode {mode!r} "
+                              f"({made.space.shape[0]}): was it trained with another action design?")
+        return made
 
     def _expected(self) -> str:
         if not self.continuous:

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import copy
 import signal
+import threading
 from typing import Any
 
 import numpy as np
@@ -39,7 +40,7 @@ from .power_split import PowerSplitHEVEnv
 from .reward import TERMS, reward_terms
 
 MAX_NUM_ENVS = 4096
-_DEFERRED = {signal.SIGINT, signal.SIGTERM} if hasattr(signal, "pthread_sigmask") else set()
+_DEFERRED = (signal.SIGINT, signal.SIGTERM)
 _R = {name: RECORD_SLOTS[i] for i, name in enumerate(StepRecord._fields)}  # record field: row column
 _MODE_NAMES = np.array(PL.MODE_NAMES, dtype=object)
 _SCHEDULE = 6  # per control step: target speed, grade, the four preview speeds
@@ -246,15 +247,21 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                 power[i], gen_brake[i] = self._envs[i]._chooser.choose(self._seen[i], float(factors[i]))
         lists, steps = self._lists, self._envs[0].session.steps_per_row
         # Ctrl-C and SIGTERM wait for the call to return: a handler's exception raised while numba
-        # unboxes the typed lists would surface as "TypeError: can't unbox", the batch half stepped
-        masked = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED) if _DEFERRED else None
+        # unboxes the typed lists would surface as "TypeError: can't unbox", the batch half stepped.
+        # In the main thread (the only one Python runs handlers in) they are recorded, then re-raised.
+        caught: list = []
+        held = {}
+        if threading.current_thread() is threading.main_thread():
+            held = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum)) for sig in _DEFERRED}
         try:
             drive_batch(lists["p"], lists["cp"], lists["tables"], self._x, self._books, self._cs, lists["t"],
                         lists["v"], lists["g"], active, steps, self._envs[0].dt_s, power, gen_brake, self._mu,
                         self._ambient_k, self._rows, self._ok)
         finally:
-            if masked is not None:
-                signal.pthread_sigmask(signal.SIG_SETMASK, masked)
+            for sig, handler in held.items():
+                signal.signal(sig, handler)
+            for sig in caught:
+                signal.raise_signal(sig)
         self._k[active] += 1
         rows = self._rows[:, 0]
 

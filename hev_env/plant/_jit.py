@@ -135,7 +135,7 @@ jit_inline = njit(cache=CACHE, error_model="numpy", fastmath=False, inline="alwa
 # Loops over independent items (the batched environment's vehicles, the DP's SOC points) share
 # the cores with prange, on numba's default threading layer: TBB if installed, else OpenMP, else
 # numba's work queue. OpenMP runs the batched environment's step twice as fast as the work queue
-# (scripts/bench_env.py: 28,000 against 14,100 env steps/s with 16 vehicles on 2 cores), but GNU
+# (scripts/bench_env.py with 16 vehicles on 2 cores, one session: 28,000 against 14,100 env steps/s), but GNU
 # OpenMP's threads do not survive a fork: a process forked from one that already ran a parallel
 # region stops with numba's message "fork() called from a process already using GNU OpenMP".
 # The project's own process pools therefore start their workers with forkserver (as SB3's
