@@ -65,7 +65,6 @@ class ECMS(Configured, SupervisoryController):
         self.dt = control_dt_s
         self.chooser = EquivalentFuelChooser(vehicle, control_dt_s, c.power_levels, c.candidate_min_power_w,
                                              c.start_penalty_g, c.stop_penalty_g)
-        self.model, self.candidates = self.chooser.model, self.chooser.candidates
         self._soc_target = SocTarget.for_vehicle(vehicle, c.soc_target, c.regen_reserve)
         self._integral = 0.0  # the integral term of s
 

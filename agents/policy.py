@@ -23,6 +23,8 @@ from hev_env.files import write_atomic
 FORMAT = "hev_env.policy"
 VERSION = 1
 POLICY_FILE, WEIGHTS_FILE = "policy.json", "weights.npz"
+# environment arguments of training only: a policy drives each cycle as it is (not recorded with it)
+TRAINING_ONLY_ENV_KWARGS = ("cycle", "training_cycles", "randomize", "soc_initial")
 MAX_FILE_BYTES = 256 * 1024 * 1024  # a policy of this project is tens of kB; refuse what cannot be one
 ACTIVATIONS = {"tanh": np.tanh, "relu": lambda z: np.maximum(z, 0.0), "identity": lambda z: z}
 OUTPUTS = ("clip", "tanh_unscale", "unscale", "argmax")  # how the last layer's output becomes the action

@@ -30,7 +30,7 @@ from hev_env.errors import ConfigError
 from hev_env.files import write_text_atomic
 
 from .distributed import connect
-from .policy import export_layers
+from .policy import TRAINING_ONLY_ENV_KWARGS, export_layers
 
 ENV_ID = "hev_env:hev_env/PowerSplitHEV-v0"
 DEFAULTS = {"rollout_fragment_length": 64, "minibatch_size": 256, "num_epochs": 4, "lr": 3e-4, "gamma": 0.99}
@@ -120,8 +120,7 @@ def train_rllib(out: str | Path, timesteps: int = 100_000, env_runners: int = 1,
         vehicle = env_kwargs.get("vehicle")
         meta = {"trainer": "rllib", "vehicle": single.vehicle.name if vehicle is None or isinstance(vehicle, str)
                 and "/" not in vehicle else None, "control_dt_s": single.control_dt_s, "dt_s": single.dt_s,
-                "env_kwargs": {k: v for k, v in env_kwargs.items() if k not in ("cycle", "training_cycles", "randomize",
-                                                                                 "soc_initial")},
+                "env_kwargs": {k: v for k, v in env_kwargs.items() if k not in TRAINING_ONLY_ENV_KWARGS},
                 "timesteps": sampled, "hev_env_version": hev_env.__version__}
         export_layers(out, "ppo", weights, activations, "clip", single.action_space,
                       int(single.observation_space.shape[0]), None, meta)

@@ -50,7 +50,7 @@ from hev_env.files import write_atomic, write_text_atomic
 from hev_env.yaml_files import load_yaml, read_yaml_file
 
 from .learned import ALGOS
-from .policy import export_policy
+from .policy import TRAINING_ONLY_ENV_KWARGS, export_policy
 
 try:
     import stable_baselines3 as sb3
@@ -70,7 +70,6 @@ ALGO_CLASSES = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}
 RUN_KEYS = {"policy", "normalize", "n_envs", "vec_env", "total_timesteps", "env_kwargs", "eval_cycles",
             "validation_cycles", "eval_freq", "checkpoint_freq"}
 VEC_ENVS = ("batched", "subproc")  # n_envs vehicles in one process and one compiled call, or a process each
-TRAINING_ONLY_ENV_KWARGS = ("cycle", "training_cycles", "randomize", "soc_initial")  # evaluation: each cycle, as is
 CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the selection's own band; the benchmark reports SAE J1711's energy criterion)
 SCHEDULED = ("learning_rate", "clip_range")
 

@@ -90,6 +90,7 @@ RECORD_SLOTS = [CL.ROW_NAMES.index(n) for n in (
 
 
 _SUMMED = [i for i, n in enumerate(StepRecord._fields) if n in ("fuel_kg", "battery_chemical_j", "engine_starts")]
+_OVERRIDES = StepRecord._fields.index("overrides")
 
 
 def inputs_after_step(time_s, row, battery_temp_k, engine_temp_k, target, target_next, grade, warm_up) -> SupervisoryInput:
@@ -100,7 +101,6 @@ def inputs_after_step(time_s, row, battery_temp_k, engine_temp_k, target, target
     speed, accel, demand, soc, dis, chg, mode, engine_speed, locked = row
     return SupervisoryInput(time_s, speed, target, target_next, accel, demand, grade, soc, battery_temp_k - KELVIN,
                             dis, chg, mode == ENGINE_ON, engine_speed, locked > 0.5, engine_temp_k - KELVIN, warm_up)
-_OVERRIDES = StepRecord._fields.index("overrides")
 
 
 def _whole_steps(name: str, value, dt_s: float, largest: float) -> int:

@@ -230,42 +230,67 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         return self._obs.copy(), infos
 
     def step(self, actions):
+        resetting = self._resetting()
+        active = ~resetting
+        power, gen_brake = self._commands(actions, active)
+        self._drive(active, power, gen_brake)
+        self._k[active] += 1
+        rows = self._rows[:, 0]
+        terminated, truncated, cycle_end, failures = self._ends(rows, active)
+        ended = terminated | truncated
+        self._soak_if_due(active)
+        terms, flags = self._reward_terms(rows, active, terminated | cycle_end)
+        rewards = np.where(active, sum(terms.values()), 0.0)
+        inputs = self._observe(rows, active)
+        infos = self._step_infos(active, inputs, rows, terms, power, gen_brake, flags, failures)
+        self._ended = ended.copy()
+        infos = self._autoreset(infos, resetting, ended)
+        return self._obs.copy(), rewards, terminated, truncated, infos
+
+    # --- the parts of a step --------------------------------------------------------------------
+    def _resetting(self) -> np.ndarray:
+        """The vehicles this step resets instead of stepping (next_step autoreset)."""
         if not self._started:
             raise RuntimeError("call reset() before step()")
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
-            resetting = self._ended.copy()
-        else:
-            resetting = np.zeros(self.num_envs, dtype=bool)
-            if self._ended.any():  # (same_step never leaves an ended vehicle)
-                raise RuntimeError(f"vehicle {int(np.flatnonzero(self._ended)[0])}'s episode has ended: reset it "
-                                   "(options['reset_mask']) before stepping it again")
-        active = ~resetting
+            return self._ended.copy()
+        if self._ended.any():  # (same_step never leaves an ended vehicle)
+            raise RuntimeError(f"vehicle {int(np.flatnonzero(self._ended)[0])}'s episode has ended: reset it "
+                               "(options['reset_mask']) before stepping it again")
+        return np.zeros(self.num_envs, dtype=bool)
+
+    def _commands(self, actions, active) -> tuple[np.ndarray, np.ndarray]:
+        """Engine power requests and generator brakes of the vehicles' actions."""
         power, gen_brake = self._actions.commands(actions, active, self._demand_w)
         if gen_brake is None:  # equivalence_factor: the factors; each vehicle's chooser picks (Python per vehicle)
             factors, power, gen_brake = power, np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=bool)
             for i in np.flatnonzero(active):
                 power[i], gen_brake[i] = self._envs[i]._chooser.choose(self._seen[i], float(factors[i]))
-        lists, steps = self._lists, self._envs[0].session.steps_per_row
-        # Ctrl-C and SIGTERM wait for the call to return: a handler's exception raised while numba
-        # unboxes the typed lists would surface as "TypeError: can't unbox", the batch half stepped.
-        # In the main thread (the only one Python runs handlers in) they are recorded, then re-raised.
+        return power, gen_brake
+
+    def _drive(self, active, power, gen_brake) -> None:
+        """The compiled control step of the active vehicles. Ctrl-C and SIGTERM wait for the call to
+        return: a handler's exception raised while numba unboxes the typed lists would surface as
+        "TypeError: can't unbox", the batch half stepped. In the main thread (the only one Python
+        runs handlers in) they are recorded, then re-raised."""
+        lists = self._lists
         caught: list = []
         held = {}
         if threading.current_thread() is threading.main_thread():
             held = {sig: signal.signal(sig, lambda signum, frame: caught.append(signum)) for sig in _DEFERRED}
         try:
             drive_batch(lists["p"], lists["cp"], lists["tables"], self._x, self._books, self._cs, lists["t"],
-                        lists["v"], lists["g"], active, steps, self._envs[0].dt_s, power, gen_brake, self._mu,
-                        self._ambient_k, self._rows, self._ok)
+                        lists["v"], lists["g"], active, self._envs[0].session.steps_per_row, self._envs[0].dt_s,
+                        power, gen_brake, self._mu, self._ambient_k, self._rows, self._ok)
         finally:
             for sig, handler in held.items():
                 signal.signal(sig, handler)
             for sig in caught:
                 signal.raise_signal(sig)
-        self._k[active] += 1
-        rows = self._rows[:, 0]
 
-        # failures, each vehicle's own: a plant fault, or the SOC out of its hard limits
+    def _ends(self, rows, active):
+        """(terminated, truncated, the cycle's end, failure messages by vehicle): a plant fault or the
+        SOC out of its hard limits terminates a vehicle alone."""
         soc = rows[:, _R["soc"]]
         faulted = active & ~self._ok
         off_limits = active & self._ok & ~((self._soc_min <= soc) & (soc <= self._soc_max))
@@ -277,9 +302,10 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         truncated = cycle_end.copy()
         if self.max_episode_steps is not None:  # as Gymnasium's TimeLimit: the env itself does not know
             truncated |= active & (self._k >= self.max_episode_steps)
-        ended = terminated | truncated
+        return terminated, truncated, cycle_end, failures
 
-        # the cycle's soaks (FTP-75's): the parked car's slow states jump, in the vehicle's session
+    def _soak_if_due(self, active) -> None:
+        """The cycle's soaks (FTP-75's): the parked car's slow states jump, in the vehicle's session."""
         due = active & self._ok & (self._k * self.control_dt_s >= self._next_soak_s - 1e-9)
         for i in np.flatnonzero(due):
             session = self._envs[i].session
@@ -287,18 +313,21 @@ class PowerSplitHEVVectorEnv(VectorEnv):
             session.soak_if_due()
             self._next_soak_s[i] = session.next_soak_s
 
-        # reward: the single env's terms, over the batch
+    def _reward_terms(self, rows, active, booked_at_end):
+        """The single env's reward terms over the batch, and the step's override flags."""
         chemical_j = rows[:, _R["battery_chemical_j"]]
         self._battery_used_j[active] += chemical_j[active]
         speed, target = rows[:, _R["speed_mps"]], rows[:, _R["target_speed_mps"]]
         flags = rows[:, _R["overrides"]].astype(np.int64)
         terms = reward_terms(self._weights, rows[:, _R["fuel_kg"]] * 1e3, chemical_j * self._fuel_equivalent_g_per_j,
-                             soc, self._soc_target(speed), flags, target - speed,
+                             rows[:, _R["soc"]], self._soc_target(speed), flags, target - speed,
                              rows[:, _R["engine_starts"]].astype(np.int64),
-                             self._battery_used_j * self._fuel_equivalent_g_per_j, terminated | cycle_end)
-        reward = sum(terms.values())
+                             self._battery_used_j * self._fuel_equivalent_g_per_j, booked_at_end)
+        return terms, flags
 
-        # observation: the single env's inputs and scaling, over the batch
+    def _observe(self, rows, active):
+        """The single env's inputs and observation over the batch (kept for the active vehicles);
+        returns the inputs (a SupervisoryInput of arrays)."""
         everyone = np.arange(self.num_envs)
         here = self._schedule[everyone, self._k]
         after = self._schedule[everyone, self._k + 1, 0]
@@ -311,11 +340,11 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         if self._actions.mode == "equivalence_factor":  # what each vehicle's chooser sees next
             for i in np.flatnonzero(active):
                 self._seen[i] = SupervisoryInput._make(field[i] for field in inputs)
+        return inputs
 
-        infos = self._step_infos(active, inputs, rows, terms, power, gen_brake, flags, failures)
-        rewards = np.where(active, reward, 0.0)
-        self._ended = ended.copy()
-
+    def _autoreset(self, infos: dict, resetting, ended) -> dict:
+        """Reset the vehicles the autoreset mode resets now, their infos as Gymnasium's vector envs
+        give them."""
         if self.autoreset_mode == AutoresetMode.NEXT_STEP:
             for i in np.flatnonzero(resetting):
                 _, info = self._reset_vehicle(i)
@@ -333,7 +362,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
             infos.update(final)
         if resetting.any() or (self.autoreset_mode == AutoresetMode.SAME_STEP and ended.any()):
             infos = _without_empty(infos)  # (only then can a step key have no vehicle)
-        return self._obs.copy(), rewards, terminated, truncated, infos
+        return infos
 
     def _step_infos(self, active, inputs, rows, terms, power, gen_brake, flags, failures) -> dict:
         """The single env's step info, as Gymnasium's vector envs batch it: arrays with ``_key``
