@@ -44,12 +44,21 @@ ROW_KEYS = ("controller", "cycle", "vehicle", "soc_initial", "soc_corrected_l_pe
             "epa_weighted_mpg", "fuel_l_per_100km", "mpg", "delta_soc", "charge_sustaining",
             "battery_energy_share", "engine_on_fraction", "engine_starts", "battery_power_mean_abs_kw", "pct_of_dp",
             "dp_fuel_kg", "runs", "soc_corrected_mpg_min", "soc_corrected_mpg_max", "pct_of_dp_min", "pct_of_dp_max",
-            *DRIVABILITY_KEYS, "wall_time_s")
+            *DRIVABILITY_KEYS, "drivability_vs_ecms", "wall_time_s")
 CHARGE_SUSTAINING_SHARE = 0.01  # SAE J1711: |net battery energy| within 1 % of the fuel energy
 DP_TARGET_MISS = 0.005  # a DP replay further than this from the run's final SOC gives no pct_of_dp
 WILDCARDS = "*?["
 ABOVE_DP_MARGIN = 1e-6  # percent: rounding, not a better controller (any row above 100 % is flagged)
 DP_TOLERANCE_PCT = 0.3  # the DP's stated optimality: no controller scores above 100 + this
+# a row is flagged for drivability where it is this much worse than ECMS on the same cycle and SOC
+# (EST: margins above the run-to-run spread of the shipped controllers, so that a flag means a
+# policy that buys fuel with starts or torque holes, not noise)
+WORSE_THAN_ECMS = {  # key: (factor, offset): flagged above factor * ECMS's + offset
+    "engine_starts": (1.5, 2.0),
+    "start_torque_dip_max_frac": (1.0, 0.05),
+    "wheel_torque_error_rms_frac": (1.5, 0.005),
+    "jerk_rms_mps3": (1.25, 0.0),
+}
 
 
 def expand_controllers(specs) -> dict[str, list[str]]:
@@ -123,7 +132,7 @@ def _job(args) -> list[dict]:
     dp = DynamicProgramming()
     runs = {"dp": simulate(vehicle, cycle, dp, soc_initial=soc0).metrics}
     base = dp.solution
-    for members in groups.values():
+    for members in [*groups.values(), ["ecms"]]:  # (ECMS: the drivability reference)
         for name in members:
             if name not in runs:
                 ctrl = make_controller(name, **(options if ":" in name else {}))
@@ -134,7 +143,20 @@ def _job(args) -> list[dict]:
                             runs[name]["fuel_kg"] if name == "dp" else _dp_fuel_to(vehicle, cycle, base, runs[name]))
                        for name in members]
         rows.append(_aggregate(spec, member_rows))
+    for row in rows:
+        row["drivability_vs_ecms"] = "" if row["controller"] == "ecms" else drivability_vs(row, runs["ecms"])
     return rows
+
+
+def drivability_vs(row: dict, ecms: dict) -> str:
+    """What in ``row`` is worse than ECMS's run (``ecms``) beyond ``WORSE_THAN_ECMS``'s margins."""
+    worse = []
+    for key, (factor, offset) in WORSE_THAN_ECMS.items():
+        if row[key] > factor * ecms[key] + offset:
+            shown = (lambda v: f"{v:.0f}") if key == "engine_starts" else \
+                (lambda v: f"{v:.2f}") if key == "jerk_rms_mps3" else (lambda v: f"{v:.1%}")
+            worse.append(f"{key} {shown(row[key])} (ECMS {shown(ecms[key])})")
+    return ", ".join(worse)
 
 
 def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
@@ -190,7 +212,8 @@ def above_dp(row: dict) -> bool:
 
 
 def flags(row: dict) -> str:
-    """What a reader must know about a row: not charge-sustaining, above the DP, no DP figure."""
+    """What a reader must know about a row: not charge-sustaining, above the DP, no DP figure,
+    drivability worse than ECMS's."""
     notes = []
     if not row["charge_sustaining"]:
         notes.append("not charge-sustaining")
@@ -198,6 +221,8 @@ def flags(row: dict) -> str:
         notes.append("no DP for its final SOC")
     elif above_dp(row):
         notes.append("ABOVE THE DP")
+    if row.get("drivability_vs_ecms"):
+        notes.append(f"drivability worse than ECMS: {row['drivability_vs_ecms']}")
     return "; ".join(notes)
 
 

@@ -16,6 +16,7 @@ import warnings
 from pathlib import Path
 from typing import Any, Callable, Sequence
 
+from hev_env.envs.actions import ACTION_MODES
 from hev_env.errors import HevError
 from hev_env.files import write_atomic
 from hev_env.yaml_files import load_yaml
@@ -294,6 +295,8 @@ def cmd_train(args) -> int:
     env_overrides = {}
     if args.vehicle:
         env_overrides["vehicle"] = args.vehicle
+    if args.action_mode:
+        env_overrides["action_mode"] = args.action_mode
     if args.cycle:  # train on this one cycle instead of the configured random mix
         env_overrides.update(cycle=args.cycle, training_cycles=[args.cycle])
     if args.algo == "rllib-ppo":
@@ -303,8 +306,10 @@ def cmd_train(args) -> int:
     from .training import train
 
     try:
+        hyper = {"pretrain": args.pretrain, "pretrain_episodes": args.pretrain_episodes}
         path = train(args.algo, out, args.config, args.timesteps, args.n_envs, args.seed, args.resume, command=command,
-                     progress=not args.quiet, env_overrides=env_overrides, vec_env=args.vec_env)
+                     progress=not args.quiet, env_overrides=env_overrides, vec_env=args.vec_env,
+                     hyper_overrides={k: v for k, v in hyper.items() if v is not None} or None)
     except KeyboardInterrupt:
         return 130
     if not args.quiet:
@@ -497,11 +502,16 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--config", help="hyperparameter YAML with a section per algorithm (default: the shipped hyperparams.yml)")
     tr.add_argument("--vehicle", help="the vehicle to train on (overrides the config's env_kwargs.vehicle)")
     tr.add_argument("--cycle", help="train on this one cycle, a name or file (default: the config's random mix)")
+    tr.add_argument("--action-mode", choices=ACTION_MODES, help="the action design (overrides the config's "
+                    "env_kwargs.action_mode; the environment's manual describes each)")
     tr.add_argument("--timesteps", type=int, help="total environment steps (overrides the config)")
     tr.add_argument("--n-envs", type=int, help="vehicles trained on at once (overrides the config)")
     tr.add_argument("--vec-env", choices=("batched", "subproc"),
                     help="batched (the default): the --n-envs vehicles in this process, one compiled call per step; "
                          "subproc: a process per vehicle (SB3's SubprocVecEnv)")
+    tr.add_argument("--pretrain", choices=("dp",), help="before RL, clone the DP's choices on the training cycles "
+                    "into the policy (PPO; hev_agents.pretrain; default: the config's, none)")
+    tr.add_argument("--pretrain-episodes", type=int, help="--pretrain: DP-solved training episodes to clone (default 32)")
     tr.add_argument("--seed", type=int, default=0, help="seed of the run: networks, environments, exploration (default 0)")
     tr.add_argument("--env-runners", type=int, help="rllib-ppo: RLlib's env runner processes, each with --n-envs "
                                                     "vehicles (default 1)")

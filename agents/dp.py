@@ -137,6 +137,25 @@ class DPSolution:
         """The policy: the control of least stage cost plus cost-to-go at (``soc``, engine ``state``)."""
         return choose(self.stages, self.cost_to_go, k, soc, state)[0]
 
+    def equivalence_factor(self, k: int, soc: float, half_width: float = 0.01) -> float:
+        """ECMS's equivalence factor that the optimum implies for step ``k`` at ``soc``: the fuel
+        [J] that one more joule of battery chemical energy after the step saves over the rest of
+        the cycle (Pontryagin's costate, from the slope of the cost-to-go over
+        ``soc +- half_width``, the lower envelope over engine states); NaN where the slope is not
+        defined (beyond the grid's reach)."""
+        soc_grid = self.stages.soc_grid
+        after = self.cost_to_go[min(k + 1, self.stages.n)].min(axis=1)  # [kg] over the SOC grid
+        lo, hi = soc - half_width, soc + half_width
+        if lo < soc_grid[0] or hi > soc_grid[-1]:
+            return float("nan")
+        j_lo, j_hi = np.interp([lo, hi], soc_grid, after)
+        if not (np.isfinite(j_lo) and np.isfinite(j_hi)):
+            return float("nan")
+        m = self.stages.model
+        kg_per_soc = (j_lo - j_hi) / (hi - lo)
+        chemical_j_per_soc = m.capacity_ah * 3600.0 * float(m.battery_tables(soc)[0])
+        return float(kg_per_soc * m.lhv / chemical_j_per_soc)
+
 
 def fuel_priced_to(fuel_kg: float, soc_final: float, target_soc: float, kg_per_soc: float) -> float:
     """Fuel that ended at ``soc_final``, priced to ``target_soc``: more fuel for a shortfall."""

@@ -115,7 +115,7 @@ class LearnedController(SupervisoryController):
         self._cycle = cycle
         self._actions = _action_map(vehicle, gym_space, self._min_power_w, getattr(self, "_mode", "engine_power"))
         self._chooser = None
-        if self._actions.mode == "equivalence_factor":  # the policy sets the factor, ECMS's minimisation the point
+        if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
             from hev_env.control.equivalent_fuel import EquivalentFuelChooser
 
             self._chooser = EquivalentFuelChooser(vehicle, control_dt_s)
@@ -125,7 +125,7 @@ class LearnedController(SupervisoryController):
 
         action = self.policy.act(from_inputs(s, self._cycle)[self._inputs])
         if self._chooser is not None:
-            return self._chooser.choose(s, self._actions.equivalence(action))
+            return self._chooser.choose(s, self._actions.equivalence(action, s.soc))
         return SupervisoryCommand(*self._actions.command(action, s.demand_power_w))
 
 

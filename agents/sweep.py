@@ -51,6 +51,7 @@ from __future__ import annotations
 import csv
 import io
 import itertools
+import json
 import math
 import os
 import shutil
@@ -305,7 +306,11 @@ def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
     from .training import train
 
     os.chdir(cwd)  # Tune starts trials in a folder of its own: relative paths are the user's
-    share_cores(int(max(1, sweep.cpus_per_trial)))
+    threads = int(max(1, sweep.cpus_per_trial))
+    share_cores(threads)
+    import torch
+
+    torch.set_num_threads(threads)  # (torch's pool, like numba's, would take every core of the machine)
     seed = trial_seed(config, sweep)
     run = Path(out) / RUNS / Path(tune.get_context().get_trial_dir()).name
     resume = (run / "checkpoint" / "parameters.pt").is_file()
@@ -405,10 +410,14 @@ def trial_rows(results, sweep: Sweep, out: Path) -> list[dict]:
             status = "finished"
         failed = selected["failed"] if selected else None
         fuel = selected["soc_corrected_l_per_100km"] if selected else None
+        try:  # the run's own clock, over its resumed sessions too
+            wall = float(json.loads((run / "checkpoint" / "state.json").read_text())["wall_time_s"])
+        except (OSError, ValueError, KeyError, TypeError):
+            wall = None
         rows.append({"trial": name, **{k: config.get("space", {}).get(k) for k in sweep.keys},
                      "seed": trial_seed(config, sweep) if config else None, "status": status, "timesteps": steps,
                      "validation_failed": failed, "validation_l_per_100km": fuel,
-                     "score": score(failed, fuel) if selected else None,
+                     "score": score(failed, fuel) if selected else None, "wall_time_s": wall,
                      "error": "" if result.error is None else _last_line(result.error)})
     return sorted(rows, key=lambda r: (r["score"] is None, r["validation_failed"] or 0,
                                        r["validation_l_per_100km"] or 0.0, r["trial"]))
@@ -429,9 +438,14 @@ def configuration_rows(rows: list[dict], keys: list[str]) -> list[dict]:
                     "stopped early": sum(r["status"] == "stopped early" for r in group),
                     "validation_failed_mean": float(np.mean(failed)) if failed else None,
                     "l_per_100km_mean": float(np.mean(fuel)) if fuel else None,
-                    "l_per_100km_min": min(fuel) if fuel else None, "l_per_100km_max": max(fuel) if fuel else None})
+                    "l_per_100km_min": min(fuel) if fuel else None, "l_per_100km_max": max(fuel) if fuel else None,
+                    "wall_time_s_mean": _mean([r["wall_time_s"] for r in group if r.get("wall_time_s") is not None])})
     return sorted(out, key=lambda r: (r["l_per_100km_mean"] is None, r["validation_failed_mean"] or 0.0,
                                       r["l_per_100km_mean"] or 0.0))
+
+
+def _mean(values: list) -> float | None:
+    return float(np.mean(values)) if values else None
 
 
 def _csv(rows: list[dict]) -> str:
@@ -451,14 +465,15 @@ def _markdown(configs: list[dict], keys: list[str], sweep: Sweep) -> str:
              "Validation score of each trial's selected policy (SOC-corrected L/100 km on the validation cycles, "
              "mean over seeds and min-max; ranked by the mean number of validation cycles failed, then fuel).", ""]
     header = keys + ["trials", "with a policy", "errors", "stopped early", "failed (mean)", "L/100 km mean",
-                     "L/100 km min-max"]
+                     "L/100 km min-max", "wall time per trial (s, mean)"]
     lines += ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
     for c in configs:
         spread = "-" if c["l_per_100km_min"] is None else f"{c['l_per_100km_min']:.3f}-{c['l_per_100km_max']:.3f}"
         lines.append("| " + " | ".join([cell(c[k], ".4g") for k in keys] + [cell(c["trials"]), cell(c["with a policy"]),
                                                                        cell(c["errors"]), cell(c["stopped early"]),
                                                                        cell(c["validation_failed_mean"]),
-                                                                       cell(c["l_per_100km_mean"]), spread]) + " |")
+                                                                       cell(c["l_per_100km_mean"]), spread,
+                                                                       cell(c["wall_time_s_mean"], ".0f")]) + " |")
     return "\n".join(lines) + "\n"
 
 

@@ -5,12 +5,16 @@ A run folder holds everything to reproduce, resume and use it, and nothing that 
 unpickle:
 
     config.yaml          the resolved hyperparameters and environment arguments
+    protocol.yaml        the cycles by role: training, validation (choose best/), test (eval_cycles,
+                         only reported), and whether each test cycle is held out from training
+                         (``hev_agents.protocol``)
     command.txt          the command lines that ran in it (appended by --resume)
     policy.json, weights.npz   the final policy (``hev_agents.policy``: data only)
     checkpoint/          the same for the last checkpoint, with what resuming needs: parameters.pt
                          (network and optimiser state, torch.save of tensors, read back with
                          weights_only=True), normalization.npz (the observation and reward
-                         statistics) and state.json (step counts); written atomically every
+                         statistics) and state.json (step counts, the run's wall time over all its
+                         sessions); written atomically every
                          checkpoint_freq steps, on Ctrl-C or SIGTERM and at the end
     eval.csv             the deterministic policy on the held-out and validation cycles every
                          eval_freq steps and at the end (also in tb/, which --resume appends to)
@@ -35,6 +39,8 @@ import os
 import shutil
 import signal
 import sys
+import time
+import warnings
 from contextlib import contextmanager
 from importlib import resources
 from pathlib import Path
@@ -51,6 +57,8 @@ from hev_env.yaml_files import load_yaml, read_yaml_file
 
 from .learned import ALGOS
 from .policy import TRAINING_ONLY_ENV_KWARGS, export_policy
+from .pretrain import DEFAULTS as PRETRAIN_DEFAULTS, settings as pretrain_settings
+from .protocol import not_held_out, protocol
 
 try:
     import stable_baselines3 as sb3
@@ -68,7 +76,7 @@ except ModuleNotFoundError as exc:
 
 ALGO_CLASSES = {"ppo": sb3.PPO, "sac": sb3.SAC, "td3": sb3.TD3}
 RUN_KEYS = {"policy", "normalize", "n_envs", "vec_env", "total_timesteps", "env_kwargs", "eval_cycles",
-            "validation_cycles", "eval_freq", "checkpoint_freq"}
+            "validation_cycles", "eval_freq", "checkpoint_freq", "pretrain", *PRETRAIN_DEFAULTS}
 VEC_ENVS = ("batched", "subproc")  # n_envs vehicles in one process and one compiled call, or a process each
 CHARGE_SUSTAINING_SOC = 0.02  # |final - initial SOC| of a charge-sustaining run (the selection's own band; the benchmark reports SAE J1711's energy criterion)
 SCHEDULED = ("learning_rate", "clip_range")
@@ -104,6 +112,10 @@ def check_hyperparams(algo: str, params: dict, source: str) -> None:
         value = params.get(key)
         if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
             raise ConfigError(f"{source}: {key} = {value!r} is not allowed: expected a whole number >= 1")
+    try:
+        pretrain_settings({"algo": algo, **params})
+    except ConfigError as exc:
+        raise ConfigError(f"{source}: {exc}") from None
     if params.get("vec_env", "batched") not in VEC_ENVS:
         raise ConfigError(f"{source}: vec_env = {params['vec_env']!r} is not allowed: expected one of {', '.join(VEC_ENVS)}")
     env_kwargs = params.get("env_kwargs", {})
@@ -270,8 +282,14 @@ def save_checkpoint(model, params: dict, out: Path, folder: str = "checkpoint") 
                  "obs_count": np.float64(normalizer.obs_rms.count), "ret_mean": normalizer.ret_rms.mean,
                  "ret_var": normalizer.ret_rms.var, "ret_count": np.float64(normalizer.ret_rms.count)}
         write_atomic(target / "normalization.npz", lambda tmp: np.savez(tmp, **stats), suffix=".npz")
-    state = {"num_timesteps": int(model.num_timesteps), "n_updates": int(getattr(model, "_n_updates", 0))}
+    state = {"num_timesteps": int(model.num_timesteps), "n_updates": int(getattr(model, "_n_updates", 0)),
+             "wall_time_s": round(_wall_time_s(model), 1)}
     write_text_atomic(target / "state.json", json.dumps(state))
+
+
+def _wall_time_s(model) -> float:
+    """The run's wall time so far: earlier sessions' (a resumed run's checkpoint) and this one's."""
+    return getattr(model, "hev_wall_before_s", 0.0) + time.perf_counter() - getattr(model, "hev_started_at", time.perf_counter())
 
 
 def _get(obj, dotted: str):
@@ -290,6 +308,7 @@ def load_checkpoint(model, folder: Path) -> None:
             _get(model, name).data.copy_(value)
         state = json.loads((folder / "state.json").read_text())
         model.num_timesteps, model._n_updates = int(state["num_timesteps"]), int(state["n_updates"])
+        model.hev_wall_before_s = float(state.get("wall_time_s", 0.0))  # (runs before this record: 0)
         normalizer = _normalizer(model)
         if normalizer is not None:
             with np.load(folder / "normalization.npz", allow_pickle=False) as s:
@@ -329,6 +348,33 @@ def _logger(folder: Path) -> Logger:
 
 
 # --- the run -----------------------------------------------------------------------------------------
+def _pretrain(model, params: dict, out: Path, callback, progress: bool) -> None:
+    """Behaviour cloning of DP demonstrations (``hev_agents.pretrain``) before the first step; the
+    clone is evaluated (eval.csv at 0 steps, so the validation can choose it) and checkpointed.
+    Written: pretrain.yaml (what was collected and how well it fitted), demonstrations.npz."""
+    from .demonstrations import collect
+    from .pretrain import clone
+
+    chosen = pretrain_settings(params)
+    kwargs = params.get("env_kwargs") or {}
+
+    def said(i, n):  # (a line each on a terminal, in place; elsewhere only the last)
+        if progress and (sys.stderr.isatty() or i == n):
+            print(f"\rpretrain: {i}/{n} DP-solved demonstrations", end="" if i < n else "\n", file=sys.stderr, flush=True)
+
+    demos = collect(kwargs, chosen["pretrain_episodes"], int(params["seed"]), chosen["pretrain_noise"], said)
+    demos.save(out / "demonstrations.npz")
+    fitted = clone(model, _normalizer(model), demos, chosen["pretrain_epochs"], chosen["pretrain_learning_rate"],
+                   int(params["seed"]))
+    record = {"source": chosen["pretrain"], "noise_std": chosen["pretrain_noise"], **demos.summary(),
+              "behaviour_cloning": fitted, "episodes_detail": demos.episodes}
+    write_text_atomic(out / "pretrain.yaml", yaml.safe_dump(record, sort_keys=False))
+    callback.init_callback(model)
+    callback.evaluate(0)
+    save_checkpoint(model, params, out)
+
+
+
 class RunCallback(BaseCallback):
     """Checkpoints, evaluation on the held-out and validation cycles (``eval.csv``, TensorBoard),
     the validation-selected ``best/`` policy and the progress bar of one run."""
@@ -451,8 +497,8 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
         params = read_yaml_file(out / "config.yaml", "run configuration")
         if not isinstance(params, dict) or params.get("algo") not in ALGOS:
             raise ConfigError(f"{out / 'config.yaml'}: not the configuration of a run (no algo)")
-        changed = [f"--{k}" for k, v in (("n-envs", overrides.get("n_envs")), ("vehicle/--cycle", overrides.get("env_kwargs")))
-                   if v]
+        changed = [f"--{k}" for k, v in (("n-envs", overrides.get("n_envs")), ("vehicle, --cycle or --action-mode", overrides.get("env_kwargs")),
+                                          ("pretrain", overrides.get("pretrain"))) if v]
         if changed:
             raise ConfigError(f"--resume continues {out} as configured: {', '.join(changed)} cannot change it "
                               "(start a new --out instead)")
@@ -468,7 +514,13 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
     params["algo"], params["seed"] = algo, seed
     _check_cycles(params)
     check_environment(params)
+    record = protocol(params)
     write_text_atomic(out / "config.yaml", yaml.safe_dump(params, sort_keys=False))
+    write_text_atomic(out / "protocol.yaml", yaml.safe_dump(record, sort_keys=False))
+    seen = not_held_out(record)
+    if seen:
+        warnings.warn(f"test cycle(s) {', '.join(seen)} are not held out: {record['test_held_out'][seen[0]]['why_not']} "
+                      f"(recorded in {out / 'protocol.yaml'})")
     return params
 
 
@@ -520,7 +572,9 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
             raise
         with open(out / "command.txt", "a") as f:
             f.write((command or " ".join(sys.argv)) + "\n")
+        started = time.perf_counter()
         model, venv = _model(params, out, resume)
+        model.hev_started_at = started  # (the wall time recorded in checkpoint/state.json)
         best_file = out / "best" / "selected.yaml"
         best = read_yaml_file(best_file) if (resume and best_file.exists()) else None
         if best is not None and not (isinstance(best, dict) and {"failed", "soc_corrected_l_per_100km"} <= set(best)):
@@ -528,6 +582,8 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
         remaining = max(int(params["total_timesteps"]) - model.num_timesteps, 0)
         callback = RunCallback(params, out, best, progress, on_evaluation)
         try:
+            if not resume and params.get("pretrain"):
+                _pretrain(model, params, out, callback, progress)
             if remaining > 0:  # (learning resets the envs, which moves the normalisation statistics)
                 model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False)
             callback.init_callback(model)

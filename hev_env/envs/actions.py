@@ -15,6 +15,11 @@ Three designs (the environment's ``action_mode``) and, for the first, two spaces
   (1 at ``a0 = -1`` to 5 at ``+1``, linearly) and the operating point of least ``fuel power +
   s * battery chemical power`` is taken over ECMS's candidate set, with its start/stop hysteresis
   (``hev_env.control.equivalent_fuel``): RL-adapted ECMS.
+* ``equivalence_factor_soc``, ``Box(-1, 1, (2,))``: the same with ECMS's SOC feedback, the agent
+  setting both of its settings: ``a0`` the base factor ``s0`` (as ``a0`` above) and ``a1`` the SOC
+  reference (0.4 at -1 to 0.8 at +1); the factor is ``max(s0 + 20 (reference - soc), 0)``, the
+  proportional gain of the shipped ECMS (``agents/ecms.yaml``), so that a constant action is a
+  charge-sustaining ECMS and the agent adapts its two settings to the driving.
 
 The spaces of ``engine_power``:
 
@@ -45,9 +50,12 @@ from ..control import CandidateSet, SupervisoryCommand
 from ..errors import ConfigError
 
 
-ACTION_MODES = ("engine_power", "torque_split", "equivalence_factor")
+ACTION_MODES = ("engine_power", "torque_split", "equivalence_factor", "equivalence_factor_soc")
+CHOOSER_MODES = ("equivalence_factor", "equivalence_factor_soc")  # the agent sets a factor, the chooser the point
 MAX_SHARE = 2.0  # torque_split: the engine path may give up to twice the wheels' demand (the rest charges)
 EQUIVALENCE_RANGE = (1.0, 5.0)  # equivalence_factor: s for a0 = -1 and +1 (ECMS's runs between about 1.5 and 4)
+SOC_REFERENCE_RANGE = (0.4, 0.8)  # equivalence_factor_soc: the SOC reference for a1 = -1 and +1
+EQUIVALENCE_SOC_GAIN = 20.0  # equivalence_factor_soc: ds / d(reference - soc), the shipped ECMS's soc_gain (EST, tuned)
 
 
 class ActionMap:
@@ -62,6 +70,7 @@ class ActionMap:
             raise ConfigError(f"action_min_power_w = {min_power_w!r} is engine_power's floor: action_mode {mode!r} "
                               "does not take it")
         self.mode = mode
+        self.chooses = mode in CHOOSER_MODES  # the environment's EquivalentFuelChooser makes the command
         whole = isinstance(power_levels, (int, np.integer)) and not isinstance(power_levels, bool)
         if not continuous and not (whole and 2 <= power_levels <= 200):
             raise ConfigError(f"power_levels = {power_levels!r} is not allowed: expected a whole number 2 to 200")
@@ -101,14 +110,20 @@ class ActionMap:
             return f"an integer 0 to {self.power_w.size - 1}"
         return "1 finite number in [-1, 1]" if self.mode == "equivalence_factor" else "2 finite numbers in [-1, 1]"
 
-    def equivalence(self, action) -> float:
-        """equivalence_factor: the factor ``s`` of an action (``EQUIVALENCE_RANGE`` over a0 in [-1, 1])."""
+    def equivalence(self, action, soc: float) -> float:
+        """The chooser designs: the factor ``s`` of an action at ``soc`` (``EQUIVALENCE_RANGE``
+        over a0 in [-1, 1]; with equivalence_factor_soc, and the SOC feedback to a1's reference)."""
         a = np.asarray(action, dtype=np.float64).reshape(-1)
-        a0 = float(a[0]) if a.shape == (1,) else np.nan
-        if not np.isfinite(a0):
+        ok = a.shape == self.space.shape and bool(np.isfinite(a).all())
+        if not ok:
             raise ConfigError(f"action = {action!r} is not allowed: expected {self._expected()}")
         low, high = EQUIVALENCE_RANGE
-        return low + (min(max(a0, -1.0), 1.0) + 1.0) * 0.5 * (high - low)
+        s0 = low + (min(max(float(a[0]), -1.0), 1.0) + 1.0) * 0.5 * (high - low)
+        if self.mode == "equivalence_factor":
+            return s0
+        lo, hi = SOC_REFERENCE_RANGE
+        reference = lo + (min(max(float(a[1]), -1.0), 1.0) + 1.0) * 0.5 * (hi - lo)
+        return max(s0 + EQUIVALENCE_SOC_GAIN * (reference - soc), 0.0)
 
     def command(self, action, demand_power_w: float = 0.0) -> tuple[float, bool]:
         """(engine power request [W], generator brake) of an action; ValueError if malformed.
@@ -155,9 +170,8 @@ class ActionMap:
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise ConfigError(f"action of vehicle {i} = {a[i].tolist()!r} is not allowed: expected {self._expected()}")
-        if self.mode == "equivalence_factor":  # the factors: the env's chooser makes the commands
-            low, high = EQUIVALENCE_RANGE
-            return low + (np.minimum(np.maximum(a[:, 0], -1.0), 1.0) + 1.0) * 0.5 * (high - low), None
+        if self.chooses:  # checked: the env's chooser makes each vehicle's command (equivalence())
+            return None, None
         if self.continuous:
             a0 = a[:, 0]
             if self.mode == "torque_split":
@@ -171,8 +185,8 @@ class ActionMap:
     def action(self, command: SupervisoryCommand, demand_power_w: float = 0.0) -> np.ndarray | int:
         """The action nearest to a supervisory command (an array, or an index when discrete;
         ``demand_power_w`` the reference of torque_split)."""
-        if self.mode == "equivalence_factor":
-            raise ConfigError("action_mode equivalence_factor: an action is an equivalence factor, not a command")
+        if self.chooses:
+            raise ConfigError(f"action_mode {self.mode}: an action is an equivalence factor, not a command")
         if self.mode == "torque_split":
             share = command.engine_power_w / demand_power_w if demand_power_w > 0 else 0.0
             return np.array([min(max(share, 0.0), MAX_SHARE) - 1.0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)

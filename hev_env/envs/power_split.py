@@ -80,7 +80,9 @@ class PowerSplitHEVEnv(gym.Env):
     ``action_mode="equivalence_factor"``: ``Box(-1, 1, (1,), float32)``, ``a0`` ECMS's equivalence
     factor ``s`` (1 at -1 to 5 at +1); the operating point of least fuel power + s * battery
     chemical power over ECMS's candidate set is taken, with its start/stop hysteresis
-    (``hev_env.control.equivalent_fuel``): RL-adapted ECMS.
+    (``hev_env.control.equivalent_fuel``): RL-adapted ECMS. ``action_mode="equivalence_factor_soc"``:
+    ``Box(-1, 1, (2,), float32)``, the same with ECMS's SOC feedback, ``a0`` its base factor and
+    ``a1`` its SOC reference (0.4 at -1 to 0.8 at +1): ``s = max(s0 + 20 (reference - soc), 0)``.
 
     Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
     from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
@@ -163,7 +165,7 @@ class PowerSplitHEVEnv(gym.Env):
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
       of ``power_levels`` engine powers per mode; ``action_min_power_w``: the least power a
       running engine is asked for under the Box space; ``action_mode``: ``"engine_power"``,
-      ``"torque_split"`` or ``"equivalence_factor"`` (above).
+      ``"torque_split"``, ``"equivalence_factor"`` or ``"equivalence_factor_soc"`` (above).
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 
@@ -280,7 +282,7 @@ class PowerSplitHEVEnv(gym.Env):
         self._preview = OBS.preview_speeds(self.session.cycle, np.arange(self.session.n_steps + 1) * self.control_dt_s)
         self._demand_w = inputs.demand_power_w  # torque_split's reference for the next action
         self._inputs = inputs  # what equivalence_factor's chooser sees
-        if self.actions.mode == "equivalence_factor":
+        if self.actions.chooses:
             self._chooser = EquivalentFuelChooser(vehicle, self.control_dt_s)
         return self._observe(inputs), self._info(inputs, None, {t: 0.0 for t in TERMS})
 
@@ -290,8 +292,8 @@ class PowerSplitHEVEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         if self._ended:
             raise RuntimeError(f"the episode has ended ({self._ended}): call reset() before step()")
-        if self.actions.mode == "equivalence_factor":  # the agent's factor, ECMS's choice of operating point
-            power, gen_brake = self._chooser.choose(self._inputs, self.actions.equivalence(action))
+        if self.actions.chooses:  # the agent's factor, ECMS's choice of operating point
+            power, gen_brake = self._chooser.choose(self._inputs, self.actions.equivalence(action, self._inputs.soc))
         else:
             power, gen_brake = self.actions.command(action, self._demand_w)
 

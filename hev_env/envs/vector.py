@@ -136,7 +136,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         self._schedule = np.zeros((n, 1, _SCHEDULE))  # per control step, grown to the longest episode
         self._obs = np.zeros((n, OBS.SIZE), dtype=np.float32)
         self._demand_w = np.zeros(n)  # the driver's wheel power demand after the last step
-        self._seen: list = [None] * n  # equivalence_factor: each vehicle's SupervisoryInput after its last step
+        self._seen: list = [None] * n  # the chooser designs: each vehicle's SupervisoryInput after its last step
         self._ended = np.zeros(n, dtype=bool)  # the last step ended the vehicle's episode
         self._started = False
 
@@ -262,10 +262,12 @@ class PowerSplitHEVVectorEnv(VectorEnv):
     def _commands(self, actions, active) -> tuple[np.ndarray, np.ndarray]:
         """Engine power requests and generator brakes of the vehicles' actions."""
         power, gen_brake = self._actions.commands(actions, active, self._demand_w)
-        if gen_brake is None:  # equivalence_factor: the factors; each vehicle's chooser picks (Python per vehicle)
-            factors, power, gen_brake = power, np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=bool)
+        if self._actions.chooses:  # each vehicle's chooser picks the point of its factor (Python per vehicle)
+            power, gen_brake = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=bool)
             for i in np.flatnonzero(active):
-                power[i], gen_brake[i] = self._envs[i]._chooser.choose(self._seen[i], float(factors[i]))
+                seen = self._seen[i]
+                power[i], gen_brake[i] = self._envs[i]._chooser.choose(
+                    seen, self._actions.equivalence(actions[i], seen.soc))
         return power, gen_brake
 
     def _drive(self, active, power, gen_brake) -> None:
@@ -337,7 +339,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         obs = OBS.from_inputs(inputs, None, here[:, 2:].T)
         self._obs[active] = obs[active]
         self._demand_w[active] = inputs.demand_power_w[active]  # torque_split's reference
-        if self._actions.mode == "equivalence_factor":  # what each vehicle's chooser sees next
+        if self._actions.chooses:  # what each vehicle's chooser sees next
             for i in np.flatnonzero(active):
                 self._seen[i] = SupervisoryInput._make(field[i] for field in inputs)
         return inputs

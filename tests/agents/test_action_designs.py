@@ -63,3 +63,45 @@ def test_a_trained_policy_of_this_design_drives_through_the_same_minimisation(tm
     assert learned.metrics["fuel_kg"] == hev_env.simulate(cycle=CYCLE, controller=fixed_ecms(4.0)).metrics["fuel_kg"]
     with pytest.raises(ConfigError, match="an action is an equivalence factor, not a command"):
         env.action_for(hev_env.control.SupervisoryCommand(1000.0, False))
+
+
+def soc_feedback_ecms(s0: float, reference: float) -> ECMS:
+    """ECMS with proportional SOC feedback to a fixed reference (no integral, no lowering at speed)."""
+    return ECMS(dataclasses.replace(load_ecms_config(), equivalence_factor=s0, soc_gain=20.0, soc_integral_gain=0.0,
+                                    soc_target=reference, regen_reserve=0.0))
+
+
+def test_with_its_soc_reference_a_constant_action_is_ecms_with_those_settings():
+    env = PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_factor_soc", soc_initial=0.55)
+    assert env.action_space.shape == (2,)
+    env.reset(seed=0)
+    requests, done = [], False
+    while not done:  # a0 = -0.2: s0 = 2.6; a1 = 0.5: the reference 0.7
+        _, _, term, trunc, info = env.step(np.array([-0.2, 0.5], dtype=np.float32))
+        requests.append(info["engine_power_request_w"])
+        done = term or trunc
+    result = hev_env.simulate(cycle=CYCLE, controller=soc_feedback_ecms(2.6, 0.7), soc_initial=0.55)
+    assert requests == pytest.approx(list(result.trace["engine_power_request_kw"] * 1e3), rel=1e-9, abs=1e-6)
+    assert env.session.metrics()["fuel_kg"] == pytest.approx(result.metrics["fuel_kg"], rel=1e-12)
+    # the feedback: below its reference the car charges, so the SOC rises towards it
+    assert env.session.metrics()["soc_final"] > 0.55
+
+
+def test_the_batch_and_a_policy_of_the_soc_reference_design_agree_with_single_envs(tmp_path):
+    from tests.envs.test_vector import assert_same
+
+    kw = dict(cycle=CYCLE, action_mode="equivalence_factor_soc", randomize={"soc_initial": (0.5, 0.7)})
+    vec = PowerSplitHEVVectorEnv(2, **kw)
+    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
+    assert_same(vec.reset(seed=4), ref.reset(seed=4))
+    rng = np.random.default_rng(5)
+    for t in range(40):
+        actions = rng.uniform(-1.0, 1.0, size=(2, 2)).astype(np.float32)
+        assert_same(vec.step(actions), ref.step(actions), f"step {t}")
+    weights = [(np.zeros((2, 18)), np.array([-0.2, 0.5]))]
+    export_layers(tmp_path, "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
+                   "env_kwargs": {"action_mode": "equivalence_factor_soc"}})
+    learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path))
+    want = hev_env.simulate(cycle=CYCLE, controller=soc_feedback_ecms(2.6, 0.7)).metrics["fuel_kg"]
+    assert learned.metrics["fuel_kg"] == pytest.approx(want, rel=1e-12)

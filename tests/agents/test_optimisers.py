@@ -228,6 +228,21 @@ def test_benchmark_flags_what_a_reader_must_know():
     assert flags(row) == "not charge-sustaining; ABOVE THE DP"
     assert flags({"charge_sustaining": True, "pct_of_dp": None}) == "no DP for its final SOC"
     assert flags({"charge_sustaining": True, "pct_of_dp": 99.0}) == ""
+    assert flags({"charge_sustaining": True, "pct_of_dp": 99.0, "drivability_vs_ecms": "engine_starts 40 (ECMS 20)"}) \
+        == "drivability worse than ECMS: engine_starts 40 (ECMS 20)"
+
+
+def test_drivability_is_flagged_against_ecms_beyond_its_margins():
+    from hev_agents.benchmark import WORSE_THAN_ECMS, drivability_vs
+
+    ecms = {"engine_starts": 20, "start_torque_dip_max_frac": 0.10, "wheel_torque_error_rms_frac": 0.01,
+            "jerk_rms_mps3": 0.20}
+    assert drivability_vs(dict(ecms), ecms) == ""
+    factor, offset = WORSE_THAN_ECMS["engine_starts"]
+    assert drivability_vs({**ecms, "engine_starts": factor * 20 + offset}, ecms) == ""  # at the margin: not flagged
+    assert drivability_vs({**ecms, "engine_starts": 33}, ecms) == "engine_starts 33 (ECMS 20)"
+    worse = drivability_vs({**ecms, "start_torque_dip_max_frac": 0.2, "jerk_rms_mps3": 0.3}, ecms)
+    assert worse == "start_torque_dip_max_frac 20.0% (ECMS 10.0%), jerk_rms_mps3 0.30 (ECMS 0.20)"
 
 
 def test_benchmark_runs_from_several_socs_and_pools_runs(tmp_path, capsys):

@@ -27,7 +27,8 @@ def run(tmp_path_factory):
     out = tmp_path_factory.mktemp("run")
     config = out / "hp.yml"
     config.write_text(CONFIG)
-    train("ppo", out / "r", config=config, progress=False)
+    with pytest.warns(UserWarning, match="stop_and_go are not held out"):  # (it trains and tests on one cycle)
+        train("ppo", out / "r", config=config, progress=False)
     return out / "r"
 
 
@@ -55,6 +56,22 @@ def test_the_best_policy_on_the_validation_cycles_is_kept(run):
     best = yaml.safe_load((run / "best" / "selected.yaml").read_text())
     assert best["timesteps"] in (128, 256) and best["validation_cycles"] == ["synthetic:1"]
     assert json.loads((run / "best" / "policy.json").read_text())["timesteps"] == best["timesteps"]
+
+
+def test_a_test_cycle_that_is_trained_on_is_recorded_and_warned_of(run):
+    import yaml
+
+    record = yaml.safe_load((run / "protocol.yaml").read_text())  # the fixture trains and tests on stop_and_go
+    assert record["test_held_out"]["stop_and_go"]["held_out"] is False
+    assert record["validation_cycles"] == ["synthetic:1"]
+
+
+def test_a_run_trained_on_udds_says_ftp75_is_not_held_out(tmp_path):
+    config = tmp_path / "hp.yml"
+    config.write_text("ppo:\n  n_steps: 32\n  batch_size: 32\n  n_envs: 1\n  env_kwargs: {cycle: udds}\n"
+                      "  eval_cycles: [ftp75]\n  validation_cycles: []\n")
+    with pytest.warns(UserWarning, match="ftp75 are not held out: its trace overlaps the training cycle.s. udds"):
+        train("ppo", tmp_path / "u", config=config, timesteps=32, progress=False)
 
 
 def test_validation_cycles_must_not_be_the_held_out_ones(tmp_path):
@@ -132,12 +149,15 @@ def test_cli_trains_on_a_vehicle_and_cycle_and_says_what_was_evaluated(tmp_path,
                       "  validation_cycles: []\n")
     out = tmp_path / "p"
     assert main(["train", "--config", str(config), "--vehicle", "prius_2010", "--cycle", "stop_and_go",
-                 "--timesteps", "64", "--out", str(out)]) == 0
+                 "--action-mode", "torque_split", "--timesteps", "64", "--out", str(out)]) == 0
     printed = capsys.readouterr().out
     assert "eval.csv" not in printed and "no evaluation: the configuration has no eval_cycles" in printed
     params = yaml.safe_load((out / "config.yaml").read_text())
     kwargs = params["env_kwargs"]
     assert kwargs["vehicle"] == "prius_2010" and kwargs["cycle"] == "stop_and_go"
+    assert kwargs["action_mode"] == "torque_split"
+    protocol = yaml.safe_load((out / "protocol.yaml").read_text())
+    assert protocol["training_cycles"] == ["stop_and_go"] and protocol["test_cycles"] == []
     assert kwargs["reward_weights"] == load_hyperparams("ppo")["env_kwargs"]["reward_weights"]  # the rest kept
     assert json.loads((out / "policy.json").read_text())["vehicle"] == "prius_2010"
 
@@ -314,7 +334,8 @@ def test_resume_refuses_what_would_change_the_run(tmp_path):
     folder, config = tmp_path / "run", tmp_path / "short.yml"
     config.write_text("ppo:\n  n_steps: 32\n  batch_size: 32\n  eval_cycles: []\n  validation_cycles: []\n")
     train("ppo", folder, config=config, timesteps=64, n_envs=1, progress=False)
-    for kwargs, word in (({"n_envs": 2}, "--n-envs"), ({"env_overrides": {"vehicle": "prius_2010"}}, "--vehicle")):
+    for kwargs, word in (({"n_envs": 2}, "--n-envs"), ({"env_overrides": {"vehicle": "prius_2010"}}, "--vehicle"),
+                         ({"env_overrides": {"action_mode": "torque_split"}}, "--action-mode")):
         with pytest.raises(ConfigError, match=f"--resume continues .* {word}"):
             train("ppo", folder, timesteps=128, resume=True, progress=False, **kwargs)
 
