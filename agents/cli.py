@@ -306,6 +306,10 @@ def cmd_train(args) -> int:
     from .training import train
 
     try:
+        if args.pretrain_episodes is not None and (args.pretrain_episodes < 1 or not args.pretrain):
+            raise UsageError(f"--pretrain-episodes {args.pretrain_episodes}: expected a whole number >= 1, with --pretrain")
+        if args.pretrain and args.algo != "ppo":
+            raise UsageError(f"--pretrain dp clones into PPO's actor-critic: not for --algo {args.algo}")
         hyper = {"pretrain": args.pretrain, "pretrain_episodes": args.pretrain_episodes}
         path = train(args.algo, out, args.config, args.timesteps, args.n_envs, args.seed, args.resume, command=command,
                      progress=not args.quiet, env_overrides=env_overrides, vec_env=args.vec_env,
@@ -371,13 +375,14 @@ def cmd_sweep(args) -> int:
 def _train_rllib(args, out: Path, command: str, env_overrides: dict) -> int:
     from .rllib import train_rllib
 
-    refused = [name for name, given in (("--config", args.config), ("--resume", args.resume), ("--vec-env", args.vec_env))
+    refused = [name for name, given in (("--config", args.config), ("--resume", args.resume), ("--vec-env", args.vec_env),
+                                        ("--pretrain", args.pretrain), ("--pretrain-episodes", args.pretrain_episodes))
                if given]
     if refused:
         raise UsageError(f"{', '.join(refused)}: not for --algo rllib-ppo (its settings are agents/rllib.py's; its "
                          "vehicles are always batched)")
-    if not args.cycle:  # a mix of training cycles, as the shipped configuration's (held-out ones kept out)
-        env_overrides = {"cycle": "random", "training_cycles": ["udds", "stop_and_go", "synthetic", "synthetic"],
+    if not args.cycle:  # the held-out protocol's training mix (configs/ppo_protocol.yml: no UDDS, which FTP-75 holds)
+        env_overrides = {"cycle": "random", "training_cycles": ["stop_and_go", "synthetic", "synthetic", "synthetic"],
                          **env_overrides}
     path = train_rllib(out, 100_000 if args.timesteps is None else args.timesteps,
                        1 if args.env_runners is None else args.env_runners, 16 if args.n_envs is None else args.n_envs,

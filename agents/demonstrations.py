@@ -10,8 +10,9 @@ the state the car is in, in the run's action design:
   (``env.action_for``);
 * ``equivalence_factor``: the equivalence factor the optimum implies, the slope of its cost-to-go
   over the SOC (Pontryagin's costate, ``DPSolution.equivalence_factor``), over the design's range;
-  ``equivalence_factor_soc``: the SOC reference at the middle of its range and the base factor that
-  gives that factor at the car's SOC.
+  ``equivalence_factor_soc``: a base factor and SOC reference that give that factor at the car's
+  SOC (the base factor at the middle of its range, the reference making up the rest within its
+  range).
 
 The action executed is the label plus Gaussian noise (``noise_std``, on the first action number):
 the car then visits states a little off the optimal path, and the labels there say how the
@@ -63,23 +64,25 @@ class Demonstrations:
 
 
 def _label(env, dp: DynamicProgramming, inputs) -> np.ndarray:
-    """The DP's action from the state the environment is in (advances the DP's step count)."""
+    """The DP's action from the state the environment is in (once per step: the DP's own
+    controller counts its steps)."""
     if not env.actions.chooses:
         return np.asarray(env.action_for(dp.act(inputs)), dtype=np.float32).reshape(-1)
-    if dp.solution is None:  # (the DP solves at its first step)
-        dp.act(inputs)
-        dp.k = 0
-    s = dp.solution.equivalence_factor(dp.k, inputs.soc)
-    dp.k += 1
+    solution = dp.solved(inputs)
+    s = solution.equivalence_factor(env.session.k, inputs.soc)
     low, high = EQUIVALENCE_RANGE
     if not np.isfinite(s):  # beyond the cost-to-go's reach: as far as the range goes, the way the SOC must move
-        s = high if inputs.soc < dp.solution.soc_initial else low
+        s = high if inputs.soc < solution.soc_initial else low
     if env.actions.mode == "equivalence_factor":
         return np.array([np.clip(2.0 * (s - low) / (high - low) - 1.0, -1.0, 1.0)], dtype=np.float32)
-    # equivalence_factor_soc: the reference at the middle of its range, the base factor what gives s there
+    # equivalence_factor_soc: the base factor at the middle of its range where the reference can
+    # make up the rest (s = s0 + G (reference - soc)), the reference at its bound and s0 the rest beyond
     ref_low, ref_high = SOC_REFERENCE_RANGE
-    s0 = s - EQUIVALENCE_SOC_GAIN * (0.5 * (ref_low + ref_high) - inputs.soc)
-    return np.array([np.clip(2.0 * (s0 - low) / (high - low) - 1.0, -1.0, 1.0), 0.0], dtype=np.float32)
+    middle = 0.5 * (low + high)
+    reference = float(np.clip(inputs.soc + (s - middle) / EQUIVALENCE_SOC_GAIN, ref_low, ref_high))
+    s0 = s - EQUIVALENCE_SOC_GAIN * (reference - inputs.soc)
+    return np.array([np.clip(2.0 * (s0 - low) / (high - low) - 1.0, -1.0, 1.0),
+                     2.0 * (reference - ref_low) / (ref_high - ref_low) - 1.0], dtype=np.float32)
 
 
 def collect(env_kwargs: dict, episodes: int, seed: int, noise_std: float = 0.1, progress=None) -> Demonstrations:

@@ -318,13 +318,18 @@ class DynamicProgramming(Configured, SupervisoryController):
         self.k = 0
         self._last_parallel = False
 
-    def act(self, s: SupervisoryInput) -> SupervisoryCommand:
+    def solved(self, s: SupervisoryInput) -> DPSolution:
+        """The solution for the cycle it was reset on, solved from ``s`` (the run's first input)
+        the first time it is asked for."""
         if self.solution is None:  # (the battery starts at the ambient temperature)
             vehicle, cycle, dt = self._pending
             soc0 = s.soc if self.soc_initial is None else self.soc_initial
             self.solution = solve(vehicle, cycle, dt, soc0, self.config, engine_temp_c=s.engine_temp_c,
                                   ambient_temp_c=s.battery_temp_c)
-        sol = self.solution
+        return self.solution
+
+    def act(self, s: SupervisoryInput) -> SupervisoryCommand:
+        sol = self.solved(s)
         k = min(self.k, sol.stages.n - 1)
         self.k += 1
         u = sol.choose(k, s.soc, engine_state(s.engine_on, self._last_parallel))

@@ -1,7 +1,8 @@
 # Training hyperparameters per algorithm (rl-baselines3-zoo style; command-line options win).
-# env_kwargs go to hev_env/PowerSplitHEV-v0; training cycles exclude the evaluation cycles.
-# The ppo section is the shipped policy's configuration (configs/ppo_shipped.yml, with its
-# reasons); sac and td3 share its environment but are not tuned.
+# env_kwargs go to hev_env/PowerSplitHEV-v0. The ppo section is the first shipped policy's
+# configuration (configs/ppo_shipped.yml, with its reasons); sac and td3 share its environment but
+# are not tuned. It trains on udds, which FTP-75 holds: its ftp75 figures are not held out (hev
+# train warns, protocol.yaml says so); configs/ppo_protocol.yml keeps every test cycle out.
 ppo:
   policy: MlpPolicy
   n_steps: 1024

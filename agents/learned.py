@@ -27,7 +27,7 @@ from hev_env.yaml_files import read_yaml_file
 
 from .policy import POLICY_FILE, load_policy
 
-SHIPPED_POLICY = "policies/ppo_escape_hybrid_2005"
+SHIPPED_POLICY = "policies/ppo_escape_hybrid_2005"  # the Escape's; each vehicle's is policies/ppo_<vehicle>
 ALGOS = ("ppo", "sac", "td3")
 
 
@@ -202,19 +202,46 @@ class _TrustedSB3Policy:
         return action[0]
 
 
-def shipped_policy_folder() -> Path:
-    folder = resources.files("hev_agents").joinpath(SHIPPED_POLICY)
+def shipped_vehicles() -> list[str]:
+    """The vehicles a PPO policy is shipped for."""
+    root = resources.files("hev_agents").joinpath("policies")
+    return sorted(p.name.removeprefix("ppo_") for p in root.iterdir()
+                  if p.name.startswith("ppo_") and p.joinpath(POLICY_FILE).is_file())
+
+
+def shipped_policy_folder(vehicle: str = "escape_hybrid_2005") -> Path:
+    """The shipped PPO policy of ``vehicle``; ConfigError naming the vehicles that have one."""
+    folder = resources.files("hev_agents").joinpath("policies", f"ppo_{vehicle}")
     if not folder.joinpath(POLICY_FILE).is_file():
-        raise ConfigError("no shipped PPO policy in this installation; train one with hev train --algo ppo "
-                          "and use --controller ppo:PATH")
+        raise ConfigError(f"no shipped PPO policy for {vehicle} (shipped for: {', '.join(shipped_vehicles()) or 'none'}); "
+                          f"train one with hev train --algo ppo --vehicle {vehicle} and use --controller ppo:PATH")
     return Path(str(folder))
 
 
-def _controller(algo: str, path: str | None, trust_policy: bool) -> LearnedController:
+class ShippedPolicy(SupervisoryController):
+    """``ppo``: the shipped policy of the vehicle a run drives (``policies/ppo_<vehicle>``), which
+    refuses, as every trained policy does, a control step it was not trained for."""
+
+    name = "ppo"
+
+    def __init__(self):
+        self._policy: LearnedController | None = None
+
+    def reset(self, vehicle, cycle, control_dt_s: float) -> None:
+        folder = shipped_policy_folder(vehicle.name)
+        if self._policy is None or Path(self._policy.policy.source) != folder:
+            self._policy = LearnedController(folder, "ppo")
+        self._policy.reset(vehicle, cycle, control_dt_s)
+
+    def act(self, s: SupervisoryInput) -> SupervisoryCommand:
+        return self._policy.act(s)
+
+
+def _controller(algo: str, path: str | None, trust_policy: bool) -> SupervisoryController:
     if path is None:
         if algo != "ppo":
             raise ConfigError(f"no {algo.upper()} policy is shipped: give a trained run as {algo}:PATH")
-        return LearnedController(shipped_policy_folder(), "ppo")
+        return ShippedPolicy()
     folder = Path(path)
     has_safe = (folder / POLICY_FILE).is_file() or (folder / "checkpoint" / POLICY_FILE).is_file()
     legacy = folder / "model.zip" if folder.is_dir() else folder
@@ -227,7 +254,7 @@ def _controller(algo: str, path: str | None, trust_policy: bool) -> LearnedContr
 
 
 # The controller entry points (pyproject.toml): "ppo" is the shipped policy, "ALGO:PATH" a trained run.
-def ppo(path: str | None = None, trust_policy: bool = False) -> LearnedController:
+def ppo(path: str | None = None, trust_policy: bool = False) -> SupervisoryController:
     return _controller("ppo", path, trust_policy)
 
 

@@ -3,8 +3,8 @@
 
 The actor's mean action is fitted to the DP's labels (least squares; its exploration width stays
 the configured ``log_std_init``), and the critic to the discounted return of the demonstrations'
-rewards, so that PPO's first updates start from a value function that knows the policy it is
-improving instead of pulling a cloned actor along a random critic's gradient. The observation and
+rewards (the demonstrator's value, close to the clone's), so that PPO's first updates do not pull
+a cloned actor along a random critic's gradient. The observation and
 reward statistics of ``VecNormalize`` are set from the demonstrations first, so the networks learn
 on the inputs and rewards they will see. One episode in ten is held out of the fit and its loss
 reported, to show whether the clone generalises or only remembers.
@@ -59,6 +59,15 @@ def _discounted(rewards: np.ndarray, ends: np.ndarray, gamma: float, forward: bo
     return out
 
 
+def _steps_to_end(ends: np.ndarray) -> np.ndarray:
+    """Each row's steps to its episode's last row (0 there)."""
+    out, left = np.empty(ends.size, dtype=np.int64), 0
+    for i in range(ends.size - 1, -1, -1):
+        left = 0 if ends[i] else left + 1
+        out[i] = left
+    return out
+
+
 def _episode_split(ends: np.ndarray) -> np.ndarray:
     """A mask of the rows in every tenth episode (the held-out part)."""
     episode = np.concatenate([[0], np.cumsum(ends[:-1])])
@@ -82,21 +91,25 @@ def clone(model, normalizer, demos: Demonstrations, epochs: int, learning_rate: 
         obs = normalizer.normalize_obs(obs)
         rewards = normalizer.normalize_reward(rewards)
     returns = _discounted(np.asarray(rewards, np.float64), demos.episode_ends, gamma, forward=False)
+    # an episode ends at the cycle's end, a truncation PPO bootstraps from the critic: the returns
+    # cut there are short of what the critic is to learn, so the last 1 / (1 - gamma) steps of each
+    # episode are left out of its fit (the observation has no time-to-go to tell them apart)
+    valued = _steps_to_end(demos.episode_ends) >= int(round(1.0 / (1.0 - gamma)))
     held = _episode_split(demos.episode_ends)
     if held.all() or not held.any():  # fewer than ten episodes: hold out nothing
         held = np.zeros_like(held)
     policy = model.policy
     device = policy.device
-    tensors = [torch.as_tensor(a, dtype=torch.float32, device=device) for a in (obs, demos.actions, returns)]
+    tensors = [torch.as_tensor(a, dtype=torch.float32, device=device) for a in (obs, demos.actions, returns, valued)]
     fit = np.flatnonzero(~held)
     optimiser = torch.optim.Adam(policy.parameters(), lr=learning_rate)
     generator = np.random.default_rng(seed)
 
     def losses(rows):
-        o, a, r = (t[rows] for t in tensors)
+        o, a, r, m = (t[rows] for t in tensors)
         mean = policy.get_distribution(o).distribution.mean
         value = policy.predict_values(o).flatten()
-        return torch.mean((mean - a) ** 2), torch.mean((value - r) ** 2)
+        return torch.mean((mean - a) ** 2), torch.sum(m * (value - r) ** 2) / torch.clamp(torch.sum(m), min=1.0)
 
     def measured(rows) -> tuple[float, float]:
         with torch.no_grad():

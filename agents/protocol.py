@@ -2,9 +2,10 @@
 choose its policy (``best/``), and the test cycles that are only reported (the run's
 ``eval_cycles``). ``hev train`` writes them to ``protocol.yaml`` in the run folder.
 
-Kept apart means more than different names: FTP-75 is the UDDS driven twice over (bags 1-2 and,
-after the soak, bag 3 repeats bag 1), so a run trained on ``udds`` has seen ftp75's trace. Two
-cycles overlap when one's speed trace runs inside the other's for ``SEGMENT_S`` of driving. A
+Kept apart means more than different names: FTP-75 is the UDDS (bags 1-2) and, after the soak,
+its first 505 s again (bag 3), so a run trained on ``udds`` has seen ftp75's trace. Two cycles
+overlap when they share a stretch of trace of at least ``SEGMENT_S + STRIDE_S`` (130 s) that is
+not all at rest. A
 validation cycle that overlaps a training cycle is refused (the selection would score training
 data); a test cycle that does is reported as not held out, with the reason.
 
@@ -24,6 +25,7 @@ from hev_env.errors import ConfigError
 
 SYNTHETIC = "synthetic"
 SEGMENT_S = 120  # seconds of a trace (at 1 Hz, not all at rest) that, found in another, make two cycles overlap
+STRIDE_S = 10  # the pieces looked for start every this many seconds: any shared stretch of 130 s is found
 MATCH_MPS = 0.05  # speeds equal within this
 
 
@@ -52,7 +54,7 @@ def _runs_inside(small: np.ndarray, big: np.ndarray) -> bool:
     if small.size < w or big.size < w:
         return False
     windows = np.lib.stride_tricks.sliding_window_view(big, w)
-    for start in range(0, small.size - w + 1, w):  # each 120 s piece of small that is not all at rest
+    for start in range(0, small.size - w + 1, STRIDE_S):  # each 120 s piece of small not all at rest
         piece = small[start:start + w]
         if piece.max() < 1.0:
             continue

@@ -8,6 +8,8 @@ unpickle:
     protocol.yaml        the cycles by role: training, validation (choose best/), test (eval_cycles,
                          only reported), and whether each test cycle is held out from training
                          (``hev_agents.protocol``)
+    pretrain.yaml, demonstrations.npz
+                         with ``pretrain: dp``: the DP demonstrations cloned before RL, and the fit
     command.txt          the command lines that ran in it (appended by --resume)
     policy.json, weights.npz   the final policy (``hev_agents.policy``: data only)
     checkpoint/          the same for the last checkpoint, with what resuming needs: parameters.pt
@@ -348,10 +350,10 @@ def _logger(folder: Path) -> Logger:
 
 
 # --- the run -----------------------------------------------------------------------------------------
-def _pretrain(model, params: dict, out: Path, callback, progress: bool) -> None:
-    """Behaviour cloning of DP demonstrations (``hev_agents.pretrain``) before the first step; the
-    clone is evaluated (eval.csv at 0 steps, so the validation can choose it) and checkpointed.
-    Written: pretrain.yaml (what was collected and how well it fitted), demonstrations.npz."""
+def _pretrain(model, params: dict, out: Path, progress: bool) -> None:
+    """Behaviour cloning of DP demonstrations (``hev_agents.pretrain``) before the first step.
+    Written: pretrain.yaml (what was collected and how well it fitted), demonstrations.npz. A stop
+    (Ctrl-C, SIGTERM) is taken between demonstrations."""
     from .demonstrations import collect
     from .pretrain import clone
 
@@ -359,6 +361,8 @@ def _pretrain(model, params: dict, out: Path, callback, progress: bool) -> None:
     kwargs = params.get("env_kwargs") or {}
 
     def said(i, n):  # (a line each on a terminal, in place; elsewhere only the last)
+        if _STOP_REQUESTED:
+            raise KeyboardInterrupt
         if progress and (sys.stderr.isatty() or i == n):
             print(f"\rpretrain: {i}/{n} DP-solved demonstrations", end="" if i < n else "\n", file=sys.stderr, flush=True)
 
@@ -369,9 +373,6 @@ def _pretrain(model, params: dict, out: Path, callback, progress: bool) -> None:
     record = {"source": chosen["pretrain"], "noise_std": chosen["pretrain_noise"], **demos.summary(),
               "behaviour_cloning": fitted, "episodes_detail": demos.episodes}
     write_text_atomic(out / "pretrain.yaml", yaml.safe_dump(record, sort_keys=False))
-    callback.init_callback(model)
-    callback.evaluate(0)
-    save_checkpoint(model, params, out)
 
 
 
@@ -581,9 +582,14 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
             raise ConfigError(f"{best_file}: not a selection record (failed, soc_corrected_l_per_100km)")
         remaining = max(int(params["total_timesteps"]) - model.num_timesteps, 0)
         callback = RunCallback(params, out, best, progress, on_evaluation)
+        pretraining = not resume and bool(params.get("pretrain"))
         try:
-            if not resume and params.get("pretrain"):
-                _pretrain(model, params, out, callback, progress)
+            if pretraining:
+                _pretrain(model, params, out, progress)
+                pretraining = False
+                callback.init_callback(model)
+                callback.evaluate(0)  # the clone itself, which the validation may choose
+                save_checkpoint(model, params, out)
             if remaining > 0:  # (learning resets the envs, which moves the normalisation statistics)
                 model.learn(total_timesteps=remaining, callback=callback, reset_num_timesteps=False)
             callback.init_callback(model)
@@ -591,6 +597,10 @@ def train(algo: str, out: str | Path, config: str | Path | None = None, timestep
             if _STOP_REQUESTED:  # (a stop asked for during the last evaluation)
                 raise KeyboardInterrupt
         except KeyboardInterrupt:
+            if pretraining:  # nothing learnt: a checkpoint now would let --resume skip the cloning
+                print(f"interrupted while pretraining; nothing saved: run the same command again to start {out} "
+                      "afresh", file=sys.stderr)
+                raise
             save_checkpoint(model, params, out)
             print(f"interrupted at {model.num_timesteps} steps; checkpoint saved in {out / 'checkpoint'}", file=sys.stderr)
             raise

@@ -18,8 +18,9 @@ Three designs (the environment's ``action_mode``) and, for the first, two spaces
 * ``equivalence_factor_soc``, ``Box(-1, 1, (2,))``: the same with ECMS's SOC feedback, the agent
   setting both of its settings: ``a0`` the base factor ``s0`` (as ``a0`` above) and ``a1`` the SOC
   reference (0.4 at -1 to 0.8 at +1); the factor is ``max(s0 + 20 (reference - soc), 0)``, the
-  proportional gain of the shipped ECMS (``agents/ecms.yaml``), so that a constant action is a
-  charge-sustaining ECMS and the agent adapts its two settings to the driving.
+  proportional gain of the Escape's shipped ECMS (``agents/ecms.yaml``; the Prius's is 28), so that
+  a constant action is ECMS's proportional SOC feedback and the agent adapts its two settings to
+  the driving.
 
 The spaces of ``engine_power``:
 
@@ -55,7 +56,7 @@ CHOOSER_MODES = ("equivalence_factor", "equivalence_factor_soc")  # the agent se
 MAX_SHARE = 2.0  # torque_split: the engine path may give up to twice the wheels' demand (the rest charges)
 EQUIVALENCE_RANGE = (1.0, 5.0)  # equivalence_factor: s for a0 = -1 and +1 (ECMS's runs between about 1.5 and 4)
 SOC_REFERENCE_RANGE = (0.4, 0.8)  # equivalence_factor_soc: the SOC reference for a1 = -1 and +1
-EQUIVALENCE_SOC_GAIN = 20.0  # equivalence_factor_soc: ds / d(reference - soc), the shipped ECMS's soc_gain (EST, tuned)
+EQUIVALENCE_SOC_GAIN = 20.0  # equivalence_factor_soc: ds / d(reference - soc), the Escape ECMS's soc_gain (EST, tuned)
 
 
 class ActionMap:

@@ -120,11 +120,12 @@ def test_a_crafted_sb3_folder_runs_no_code_without_trust(tmp_path, capsys):
     assert "can run code" in capsys.readouterr().err and not marker.exists()
 
 
-def test_the_shipped_policy_is_in_the_safe_format_with_its_statistics():
-    folder = shipped_policy_folder()
-    assert not list(folder.glob("*.zip")) and not list(folder.glob("*.pkl"))
+@pytest.mark.parametrize("vehicle", ["escape_hybrid_2005", "prius_2010"])
+def test_the_shipped_policies_are_in_the_safe_format_with_their_statistics(vehicle):
+    folder = shipped_policy_folder(vehicle)
+    assert not list(folder.rglob("*.zip")) and not list(folder.rglob("*.pkl")) and not list(folder.rglob("*.pt"))
     policy = load_policy(folder)
-    assert policy.meta["vehicle"] == "escape_hybrid_2005" and policy.obs_mean is not None
+    assert policy.meta["vehicle"] == vehicle and policy.obs_mean is not None
 
 
 def test_a_policy_without_its_statistics_is_refused(tmp_path):

@@ -41,7 +41,8 @@ def test_the_costate_is_an_equivalence_factor_that_rises_as_the_soc_falls(stop_a
     assert np.isnan(sol.equivalence_factor(k, sol.stages.soc_grid[0]))  # off the grid's reach
 
 
-@pytest.mark.parametrize("mode, within", [("engine_power", 0.001), ("torque_split", 0.02), ("equivalence_factor", 0.03)])
+@pytest.mark.parametrize("mode, within", [("engine_power", 0.001), ("torque_split", 0.02), ("equivalence_factor", 0.03),
+                                          ("equivalence_factor_soc", 0.03)])
 def test_noiseless_labels_drive_the_dp_run(mode, within):
     demos = collect({"cycle": "stop_and_go", "action_mode": mode}, 1, 0, noise_std=0.0)
     e = demos.episodes[0]
@@ -107,3 +108,44 @@ def test_bad_pretrain_settings_are_refused_before_anything_runs(tmp_path, text, 
 def test_the_discrete_action_space_cannot_be_cloned():
     with pytest.raises(ConfigError, match="discrete"):
         collect({"cycle": "stop_and_go", "continuous": False}, 1, 0)
+
+
+@pytest.mark.parametrize("soc", [0.45, 0.6, 0.75])
+def test_soc_reference_labels_give_the_costate_factor_away_from_the_middle(soc):
+    """The two numbers of an equivalence_factor_soc label execute the DP's factor at the car's SOC."""
+    from hev_agents.demonstrations import _label
+    from hev_agents.dp import DynamicProgramming
+    from hev_env.envs import PowerSplitHEVEnv
+
+    env = PowerSplitHEVEnv(cycle="udds", action_mode="equivalence_factor_soc", soc_initial=soc)
+    env.reset(seed=0)
+    dp = DynamicProgramming()
+    dp.reset(env._episode_vehicle, env.session.cycle, 1.0)
+    inputs = env.supervisory_input()
+    label = _label(env, dp, inputs)
+    want = dp.solution.equivalence_factor(0, soc)
+    assert 1.0 < want < 5.0
+    assert env.actions.equivalence(label, soc) == pytest.approx(want, rel=1e-5)
+
+
+def test_a_stop_while_pretraining_saves_nothing_to_resume_and_the_run_starts_again(tmp_path, monkeypatch):
+    """A checkpoint of the uncloned model would let --resume skip the cloning."""
+    import hev_agents.demonstrations as demonstrations
+    import hev_agents.training as training
+
+    real = demonstrations.collect
+
+    def stopped(env_kwargs, episodes, seed, noise_std=0.1, progress=None):
+        training._STOP_REQUESTED.append(2)  # Ctrl-C, as the handler records it
+        progress(1, episodes)  # the next demonstration's report takes the stop
+        return real(env_kwargs, episodes, seed, noise_std, progress)
+
+    config = tmp_path / "hp.yml"
+    config.write_text(CONFIG)
+    monkeypatch.setattr(demonstrations, "collect", stopped)
+    with pytest.raises(KeyboardInterrupt):
+        train("ppo", tmp_path / "r", config=config, progress=False)
+    assert not (tmp_path / "r" / "checkpoint").exists() and not (tmp_path / "r" / "pretrain.yaml").exists()
+    monkeypatch.setattr(demonstrations, "collect", real)
+    out = train("ppo", tmp_path / "r", config=config, progress=False)  # the same command again
+    assert (out / "pretrain.yaml").is_file() and (out / "policy.json").is_file()

@@ -1,4 +1,4 @@
-"""The held-out protocol: cycles that share a trace overlap (FTP-75 is two UDDS runs), a validation
+"""The held-out protocol: cycles that share a trace overlap (FTP-75 holds the UDDS), a validation
 cycle that overlaps training is refused, a test cycle that does is recorded as not held out."""
 
 import numpy as np
@@ -66,3 +66,15 @@ def test_the_shipped_protocol_keeps_every_test_cycle_held_out():
     assert set(record["test_cycles"]) >= {"ftp75", "hwfet", "wltc", "nedc"}
     assert all(r["held_out"] for r in record["test_held_out"].values())
     assert not set(record["validation_cycles"]) & set(record["test_cycles"])
+
+
+def test_a_shared_stretch_off_the_pieces_grid_is_found(tmp_path):
+    """130 s of HWFET after a 10 s ramp: the shared trace does not start where a piece of either does."""
+    import hev_env
+
+    hwfet = hev_env.load_cycle("hwfet")
+    shared = hwfet.speed_mps[(hwfet.time_s >= 137) & (hwfet.time_s < 267)]  # 130 s
+    speed = np.concatenate([np.linspace(0.0, shared[0], 11)[:-1], shared])
+    path = tmp_path / "shifted.csv"
+    pd.DataFrame({"time_s": np.arange(speed.size, dtype=float), "speed_mps": speed}).to_csv(path, index=False)
+    assert overlap(str(path), "hwfet")

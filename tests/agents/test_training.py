@@ -310,13 +310,22 @@ def test_sigterm_stops_a_run_with_a_checkpoint(tmp_path):
     assert state["num_timesteps"] >= 64
 
 
-def test_the_shipped_policy_drives_a_cycle_and_refuses_another_vehicle(capsys):
+def test_each_shipped_policy_drives_its_vehicle_and_refuses_what_it_was_not_trained_for(capsys):
+    from hev_agents.learned import shipped_policy_folder, shipped_vehicles
     from hev_env import simulate
 
-    m = simulate("escape_hybrid_2005", "stop_and_go", "ppo").metrics
-    assert np.isfinite(m["soc_corrected_mpg"]) and m["speed_error_rms_mps"] < 0.5
-    assert main(["simulate", "--vehicle", "prius_2010", "--cycle", "stop_and_go", "--controller", "ppo"]) == 2
+    assert shipped_vehicles() == ["escape_hybrid_2005", "prius_2010"]
+    for vehicle in shipped_vehicles():  # "ppo" is the policy of the vehicle driven
+        m = simulate(vehicle, "stop_and_go", "ppo").metrics
+        assert np.isfinite(m["soc_corrected_mpg"]) and m["speed_error_rms_mps"] < 0.5
+        assert json.loads((shipped_policy_folder(vehicle) / "policy.json").read_text())["vehicle"] == vehicle
+    escape = shipped_policy_folder("escape_hybrid_2005")
+    assert main(["simulate", "--vehicle", "prius_2010", "--cycle", "stop_and_go", "--controller", f"ppo:{escape}"]) == 2
     assert "trained on escape_hybrid_2005 and cannot drive prius_2010" in capsys.readouterr().err
+    assert main(["simulate", "--cycle", "stop_and_go", "--controller", "ppo", "--control-dt", "0.5"]) == 2
+    assert "acts every 1 s and this run every 0.5 s" in capsys.readouterr().err
+    with pytest.raises(ConfigError, match="no shipped PPO policy for my_car .shipped for: escape_hybrid_2005, prius_2010"):
+        shipped_policy_folder("my_car")
 
 
 def test_a_truncated_checkpoint_is_one_clear_error(run, tmp_path):
