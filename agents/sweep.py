@@ -72,6 +72,7 @@ DOMAINS = {"grid": "a list of values", "choice": "a list of values", "uniform": 
            "loguniform": "[low, high], both > 0", "randint": "[low, high), whole numbers"}
 SWEEP_KEYS = ("algo", "config", "seeds", "search", "num_samples", "timesteps", "cpus_per_trial", "early_stopping",
               "space")
+DEFAULT_ALGO = "ppo"
 NOT_SWEPT = ("seed", "algo", "env_kwargs")  # the seed is the sweep's seeds; env arguments go as env_kwargs.NAME
 FAILED_PENALTY_L_PER_100KM = 100.0  # per validation cycle failed: more than any car's fuel
 EXPERIMENT = "tune"  # OUT/tune: Tune's experiment folder
@@ -128,7 +129,7 @@ def load_sweep(path: str | Path) -> Sweep:
     unknown = set(s) - set(SWEEP_KEYS)
     if unknown:
         raise ConfigError(f"{source}: sweep.{sorted(unknown)[0]} is not a sweep setting; allowed: {', '.join(SWEEP_KEYS)}")
-    algo = s.get("algo", "ppo")
+    algo = s.get("algo", DEFAULT_ALGO)
     if algo not in ALGOS:
         raise ConfigError(f"{source}: sweep.algo = {algo!r} is not allowed: expected one of {', '.join(ALGOS)}")
     config = s.get("config")
@@ -227,6 +228,7 @@ def check_sweep(sweep: Sweep) -> int:
     """Every space key a known setting or environment argument, every value accepted by the
     training configuration and the environment, before any trial starts; returns the most
     validations a trial reports."""
+    from .protocol import protocol
     from .training import _check_cycles, _schedule, check_environment, load_hyperparams
 
     most = 0
@@ -240,6 +242,7 @@ def check_sweep(sweep: Sweep) -> int:
                 _schedule(key, value)  # a bad lin_ schedule
             _check_cycles(params)
             check_environment(params)
+            protocol(params)  # (a validation cycle trained or tested on)
         except ConfigError as exc:
             shown = ", ".join(f"{k} = {v!r}" for k, v in values.items())
             raise ConfigError(f"{sweep.source}: sweep.space ({shown}): {exc}") from None

@@ -32,7 +32,8 @@ ppo:
   checkpoint_freq: 50000
 
 # The off-policy algorithms on the same protocol (the same environment and cycles, by YAML
-# reference): 16 vehicles, two gradient steps per batch step (every 16 transitions), 200 000 steps.
+# reference): 16 vehicles, two gradient steps per batch step (every 16 transitions), 100 000 steps
+# (about 8 min a trial on one CPU here: 200 env steps/s).
 sac:
   policy: MlpPolicy
   learning_rate: 3.0e-4
@@ -45,7 +46,7 @@ sac:
   policy_kwargs: {net_arch: [64, 64]}
   normalize: true
   n_envs: 16
-  total_timesteps: 200000
+  total_timesteps: 100000
   env_kwargs: *protocol_env
   eval_cycles: *protocol_test
   validation_cycles: *protocol_validation
@@ -63,7 +64,7 @@ td3:
   policy_kwargs: {net_arch: [64, 64]}
   normalize: true
   n_envs: 16
-  total_timesteps: 200000
+  total_timesteps: 100000
   env_kwargs: *protocol_env
   eval_cycles: *protocol_test
   validation_cycles: *protocol_validation

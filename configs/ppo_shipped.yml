@@ -1,6 +1,8 @@
-# The configuration of the shipped PPO policy (agents/policies/ppo_escape_hybrid_2005):
+# The configuration of the first shipped PPO policy (retired: agents/policies/ppo_escape_hybrid_2005
+# is now the held-out protocol's, configs/ppo_protocol.yml) and of agents/hyperparams.yml's ppo:
 #   hev train --algo ppo --config configs/ppo_shipped.yml --seed 0 --out runs/ppo_shipped
-# The shipped files are the run's best/ policy: the one that did best on the validation cycles
+# It trains on udds, which FTP-75 holds: its ftp75 figures are not held out (protocol.yaml says so).
+# The shipped files were the run's best/ policy: the one that did best on the validation cycles
 # (random cycles fixed by their seeds, which training practically never draws). Trained on udds,
 # stop_and_go and fresh random city/highway cycles, with randomised initial SOC, mass and speed
 # trace; within the run ftp75 and hwfet are reported (eval.csv) but never used to choose (the

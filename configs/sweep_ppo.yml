@@ -1,4 +1,5 @@
-# A sweep of the shipped PPO configuration (hev sweep configs/sweep_ppo.yml --out runs/sweep):
+# A sweep of the first shipped PPO configuration (hev sweep configs/sweep_ppo.yml --out runs/sweep;
+# the held-out protocol's sweeps are sweep_designs.yml and the others it names):
 # three seeds of each of four designs, the floor on a running engine's power request and the
 # learning rate, every trial a 1M-step hev train run ranked on the validation cycles of
 # ppo_shipped.yml. 12 trials of one CPU each (README, "Sweeps on Ray").

@@ -27,13 +27,14 @@ from pathlib import Path
 import numpy as np
 
 from hev_agents.benchmark import run_benchmark
-from hev_agents.sweep import load_sweep
+from hev_agents.sweep import DEFAULT_ALGO
 from hev_env.files import write_text_atomic
 from hev_env.yaml_files import read_yaml_file
 
 
 def _trials(sweep: Path) -> list[dict]:
-    algo = load_sweep(sweep / "sweep.yml").algo  # (the sweep's pinned copy)
+    pinned = read_yaml_file(sweep / "sweep.yml", "sweep file")  # (the sweep's pinned copy; its config path is its own)
+    algo = str((pinned.get("sweep") or {}).get("algo", DEFAULT_ALGO))
     rows = list(csv.DictReader(open(sweep / "results.csv")))
     keys = [k for k in rows[0] if k not in ("trial", "seed", "status", "timesteps", "validation_failed",
                                            "validation_l_per_100km", "score", "wall_time_s", "error")]
@@ -128,6 +129,12 @@ def main(argv=None) -> int:
                   + f" | {worst:.3f} | {', '.join(sorted(flagged)) or '-'} |")
         if args.per_seed:
             _per_seed(configs, members, at, cycles, soc)
+    ranked = sorted((t for t in trials if t["validation_l_per_100km"] != ""),
+                    key=lambda t: (float(t["validation_failed"]), float(t["validation_l_per_100km"])))
+    if ranked:
+        t = ranked[0]
+        print(f"\nthe validation's choice over every trial: {t['run']} (seed {t['seed']}, {t['configuration']}; "
+              f"{float(t['validation_failed']):.0f} failed, {float(t['validation_l_per_100km']):.3f} L/100 km)")
     return 0
 
 

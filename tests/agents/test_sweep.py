@@ -21,7 +21,7 @@ TRAINING = """ppo:
   total_timesteps: 256
   eval_freq: 128
   checkpoint_freq: 128
-  env_kwargs: {cycle: stop_and_go}
+  env_kwargs: {cycle: synthetic}
   eval_cycles: []
   validation_cycles: [stop_and_go]
 """
@@ -106,6 +106,8 @@ def test_drawn_configurations_are_the_same_for_every_seed(tmp_path, local_ray, s
     ("  search: optuna\n  early_stopping: {grace_period: 1}\n  space:\n    gamma: {uniform: [0.9, 0.99]}\n",
      "early_stopping does not go with search optuna"),
     ("  early_stopping: {grace_period: 9}\n", "early_stopping.grace_period = 9 is more than the 3 validations"),
+    ("  space:\n    env_kwargs.cycle: {grid: [stop_and_go]}\n",
+     "validation cycle 'stop_and_go' overlaps the training cycle 'stop_and_go'"),
 ])
 def test_bad_sweep_files_are_refused_in_one_line_before_ray_starts(tmp_path, capsys, body, words):
     path = sweep_file(tmp_path, body)

@@ -1,5 +1,5 @@
 policy: MlpPolicy
-n_steps: 1024
+n_steps: 128
 batch_size: 256
 n_epochs: 10
 learning_rate: lin_3.0e-4
@@ -13,13 +13,13 @@ policy_kwargs:
   - 64
   log_std_init: -1.6
 normalize: true
-n_envs: 2
-total_timesteps: 1000000
+n_envs: 16
+total_timesteps: 500000
 env_kwargs:
   cycle: random
   training_cycles:
-  - udds
   - stop_and_go
+  - synthetic
   - synthetic
   - synthetic
   reward_weights:
@@ -36,15 +36,21 @@ env_kwargs:
     speed_scale:
     - 0.9
     - 1.1
+  action_mode: equivalence_factor
 eval_cycles:
-- hwfet
 - ftp75
+- udds
+- hwfet
+- wltc
+- nedc
 validation_cycles:
 - synthetic:1001
 - synthetic:1002
 - synthetic:1003
 - synthetic:1004
+- synthetic:1005
+- synthetic:1006
 eval_freq: 50000
 checkpoint_freq: 50000
 algo: ppo
-seed: 0
+seed: 2

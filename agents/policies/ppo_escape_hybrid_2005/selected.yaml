@@ -1,8 +1,10 @@
-timesteps: 600000
+timesteps: 450000
 failed: 0
-soc_corrected_l_per_100km: 6.452049815179298
+soc_corrected_l_per_100km: 6.959140296423754
 validation_cycles:
 - synthetic:1001
 - synthetic:1002
 - synthetic:1003
 - synthetic:1004
+- synthetic:1005
+- synthetic:1006

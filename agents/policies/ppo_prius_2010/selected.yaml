@@ -1,0 +1,10 @@
+timesteps: 200000
+failed: 0
+soc_corrected_l_per_100km: 3.717045646533352
+validation_cycles:
+- synthetic:1001
+- synthetic:1002
+- synthetic:1003
+- synthetic:1004
+- synthetic:1005
+- synthetic:1006
