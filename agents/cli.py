@@ -306,8 +306,10 @@ def cmd_train(args) -> int:
     from .training import train
 
     try:
-        if args.pretrain_episodes is not None and (args.pretrain_episodes < 1 or not args.pretrain):
-            raise UsageError(f"--pretrain-episodes {args.pretrain_episodes}: expected a whole number >= 1, with --pretrain")
+        if args.pretrain_episodes is not None and args.pretrain_episodes < 1:
+            raise UsageError(f"--pretrain-episodes {args.pretrain_episodes}: expected a whole number >= 1")
+        if args.pretrain_episodes is not None and not args.pretrain:
+            raise UsageError("--pretrain-episodes goes with --pretrain dp")
         if args.pretrain and args.algo != "ppo":
             raise UsageError(f"--pretrain dp clones into PPO's actor-critic: not for --algo {args.algo}")
         hyper = {"pretrain": args.pretrain, "pretrain_episodes": args.pretrain_episodes}
@@ -431,7 +433,7 @@ def _add_vehicle_options(parser, verb: str = "drive") -> None:
 
 TRUST_HELP = ("load a trained policy saved as stable-baselines3's model.zip by unpickling it (which runs any code "
               "inside it): only for files you trust; hev export-policy converts them to the safe format")
-CONTROLLER_HELP = ("supervisory controller: rule, ecms, dp, ppo (the shipped policy), or a trained run as ppo:PATH, "
+CONTROLLER_HELP = ("supervisory controller: rule, ecms, dp, ppo (the shipped policy of the vehicle driven), or a trained run as ppo:PATH, "
                    "sac:PATH, td3:PATH; rule:FILE and ecms:FILE take a parameter file")
 
 

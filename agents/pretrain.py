@@ -41,6 +41,11 @@ def settings(params: dict) -> dict:
             raise ConfigError(f"{key} = {v!r} is not allowed: expected a number {lo:g} to {hi:g}")
     if source is not None and params.get("algo", "ppo") != "ppo":
         raise ConfigError(f"pretrain: dp clones into PPO's actor-critic; {params['algo']} is not supported")
+    if source is not None and (params.get("env_kwargs") or {}).get("continuous", True) is False:
+        raise ConfigError("pretrain: dp clones into a continuous policy: env_kwargs.continuous: false is not supported")
+    gamma = params.get("gamma", 0.99)
+    if source is not None and not (isinstance(gamma, (int, float)) and 0.0 < gamma < 1.0):
+        raise ConfigError(f"pretrain: dp needs gamma < 1 (the critic's returns are discounted), got {gamma!r}")
     return {"pretrain": source, **out}
 
 

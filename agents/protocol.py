@@ -63,9 +63,10 @@ def _runs_inside(small: np.ndarray, big: np.ndarray) -> bool:
     return False
 
 
+@lru_cache(maxsize=256)
 def overlap(a: str, b: str) -> bool:
-    """Cycles ``a`` and ``b`` (names or files) share ``SEGMENT_S`` of driving (fresh random
-    ``synthetic`` draws overlap nothing)."""
+    """Cycles ``a`` and ``b`` (names or files) share a stretch of ``SEGMENT_S + STRIDE_S`` (130 s)
+    of driving (fresh random ``synthetic`` draws overlap nothing)."""
     if SYNTHETIC in (a, b):
         return False
     if a == b:

@@ -1,11 +1,11 @@
-# The held-out protocol of issue 15's learned policies (PPO, and SAC and TD3 below) (hev train --config configs/ppo_protocol.yml,
-# or the sweep configs/sweep_designs.yml): the shipped PPO settings (ppo_shipped.yml) with the
-# cycles kept apart, as written to each run's protocol.yaml:
+# The held-out protocol of the learned policies, PPO and (below) SAC and TD3 (hev train --config
+# configs/ppo_protocol.yml, or the sweeps configs/sweep_*.yml): the first (retired) shipped PPO
+# settings (ppo_shipped.yml) with the cycles kept apart, as written to each run's protocol.yaml:
 #   training:   stop_and_go and fresh random city/highway cycles (no UDDS: FTP-75 holds the UDDS)
 #   validation: six random cycles fixed by their seeds; they alone choose the run's best/ policy
 #   test:       ftp75, udds, hwfet, wltc, nedc - reported in eval.csv, never used to choose
 # 16 vehicles in the batched env, 128 steps each per update (the shipped 2 x 1024 = 2048 a rollout).
-# A trial of 500 000 steps takes about 10 min on one CPU of this machine, two running at once.
+# A trial of 500 000 steps takes 3-5.5 min on one CPU of this machine, two running at once.
 ppo:
   policy: MlpPolicy
   n_steps: 128
@@ -19,7 +19,7 @@ ppo:
   policy_kwargs: {net_arch: [64, 64], log_std_init: -1.6}
   normalize: true
   n_envs: 16
-  total_timesteps: 500000          # (the shipped run: 1M; its validation chose the policy at 500-600k)
+  total_timesteps: 500000          # (the first shipped run: 1M; its validation chose the policy at 600k)
   env_kwargs: &protocol_env
     cycle: random
     training_cycles: [stop_and_go, synthetic, synthetic, synthetic]

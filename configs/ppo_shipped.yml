@@ -29,7 +29,7 @@ ppo:
     # (the same configuration with action_min_power_w: 10000, a floor on a running engine's power,
     # was trained too: it did 1-3 % better on ftp75/hwfet, but none of its policies was
     # charge-sustaining on all four validation cycles, so this run, which had two - at 500 000 and
-    # 600 000 steps - is shipped; that run's eval.csv is floor_run_eval.csv beside the policy)
+    # 600 000 steps - was shipped)
     training_cycles: [udds, stop_and_go, synthetic, synthetic]
     # battery 0.85: the equivalence factor of the charge-sustaining optimum (about 2.8 J/J, what
     # the DP's choices imply) over the benchmark's SOC correction (3.27 J/J), so that charging is

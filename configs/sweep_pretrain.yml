@@ -1,7 +1,8 @@
 # Issue 15's learning from the DP under the held-out protocol (ppo_protocol.yml):
 #   hev sweep configs/sweep_pretrain.yml --out runs/pretrain
 # three seeds of three designs, each first cloned from 32 DP-solved training episodes (hev train
-# --pretrain dp), then trained as sweep_designs.yml's runs are: compare the two sweeps' results.md.
+# --pretrain dp), then trained as sweep_designs.yml's runs are: compare with sweep_designs.yml and
+# (for equivalence_factor_soc) sweep_soc_reference.yml.
 sweep:
   algo: ppo
   config: ppo_protocol.yml

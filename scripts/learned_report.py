@@ -2,9 +2,8 @@
 sweeps, its seeds' validation-selected policies (``RUN/best``) benchmarked on the test cycles
 against the rule, ECMS and the DP.
 
-    python scripts/learned_report.py runs/designs runs/pretrain runs/soc_reference
-        [--cycles ftp75,udds,hwfet,wltc,nedc,stop_and_go] [--soc-initial 0.6] [--vehicle escape_hybrid_2005]
-        [--json FILE]
+    python scripts/learned_report.py runs/designs runs/pretrain runs/soc_reference [--per-seed]
+        [--cycles ftp75,udds,hwfet,wltc,nedc,stop_and_go] [--soc-initial 0.6] [--vehicle NAME] [--json FILE]
 
 Per configuration: the trials, their status, the wall time per trial (the run's own clock, from
 ``checkpoint/state.json``; for runs older than that record, from the folder's file times), the
@@ -78,7 +77,10 @@ def main(argv=None) -> int:
     p.add_argument("--per-seed", action="store_true", help="a row per trial too, in the validation's order")
     args = p.parse_args(argv)
     cycles, socs = args.cycles.split(","), [float(s) for s in args.soc_initial.split(",")]
-    trials = [t for sweep in args.sweeps for t in _trials(sweep)]
+    for sweep in args.sweeps:
+        if not (sweep / "results.csv").is_file() or not (sweep / "sweep.yml").is_file():
+            p.error(f"{sweep}: not a finished hev sweep folder (no results.csv and sweep.yml)")
+    trials = [t for sweep in args.sweeps for t in _trials(sweep) if (t["run"] / "config.yaml").is_file()]
     vehicles = {read_yaml_file(t["run"] / "config.yaml", "run configuration").get("env_kwargs", {}).get(
         "vehicle", "escape_hybrid_2005") for t in trials}
     if args.vehicle is None and len(vehicles) > 1:
@@ -147,7 +149,7 @@ def _per_seed(configs, members, at, cycles, soc) -> None:
         for t in sorted(scored, key=lambda t: (float(t["validation_failed"]), float(t["validation_l_per_100km"]))):
             mine = [at[(t["controller"], c, soc)] for c in cycles]
             print(f"| {name} | {t['seed']} | {float(t['validation_failed']):.0f}, {float(t['validation_l_per_100km']):.3f} | "
-                  + " | ".join(f"{r['pct_of_dp']:.1f}" for r in mine) + f" | {max(abs(r['delta_soc']) for r in mine):.3f} |")
+                  + " | ".join(_spread([r["pct_of_dp"]]) for r in mine) + f" | {max(abs(r['delta_soc']) for r in mine):.3f} |")
 
 
 if __name__ == "__main__":

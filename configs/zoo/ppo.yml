@@ -1,4 +1,4 @@
-# The shipped PPO configuration (agents/hyperparams.yml, configs/ppo_shipped.yml) in
+# The first shipped PPO configuration (agents/hyperparams.yml, configs/ppo_shipped.yml) in
 # rl-baselines3-zoo's format, keyed by the env id, for
 #   python -m rl_zoo3.train --algo ppo --env hev_env/PowerSplitHEV-v0 --gym-packages hev_env \
 #       --conf-file configs/zoo/ppo.yml

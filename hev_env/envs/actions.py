@@ -1,6 +1,6 @@
 """The environment's action: from the agent's numbers to a supervisory command, in one place.
 
-Three designs (the environment's ``action_mode``) and, for the first, two spaces (its
+Four designs (the environment's ``action_mode``) and, for the first, two spaces (its
 ``continuous`` argument, as Gymnasium's CarRacing):
 
 * ``engine_power`` (the default): the engine power request itself, continuous or discrete (below);
@@ -150,7 +150,8 @@ class ActionMap:
     def commands(self, actions, read=None, demand_power_w=0.0) -> tuple[np.ndarray, np.ndarray]:
         """The engine power requests [W] and generator brakes of a batch of actions, one per row
         (``read``: a mask of the rows that count, the others' values are ignored; ``demand_power_w``
-        per row, torque_split's reference); ConfigError naming the first malformed row."""
+        per row, torque_split's reference); ConfigError naming the first malformed row. The chooser
+        designs give (None, None): each vehicle's chooser makes its command (:meth:`equivalence`)."""
         a = np.asarray(actions)
         rows = "vehicles" if read is None else len(read)
         if self.continuous:

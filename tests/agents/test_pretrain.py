@@ -96,6 +96,8 @@ def test_train_pretrain_dp_records_and_evaluates_the_clone(tmp_path):
     ("ppo:\n  pretrain: dp\n  pretrain_episodes: 0\n", "pretrain_episodes = 0"),
     ("ppo:\n  pretrain: dp\n  pretrain_noise: 2\n", "pretrain_noise = 2"),
     ("sac:\n  pretrain: dp\n", "sac is not supported"),
+    ("ppo:\n  pretrain: dp\n  env_kwargs: {continuous: false}\n", "continuous: false is not supported"),
+    ("ppo:\n  pretrain: dp\n  gamma: 1.0\n", "needs gamma < 1"),
 ])
 def test_bad_pretrain_settings_are_refused_before_anything_runs(tmp_path, text, words):
     config = tmp_path / "hp.yml"
@@ -149,3 +151,17 @@ def test_a_stop_while_pretraining_saves_nothing_to_resume_and_the_run_starts_aga
     monkeypatch.setattr(demonstrations, "collect", real)
     out = train("ppo", tmp_path / "r", config=config, progress=False)  # the same command again
     assert (out / "pretrain.yaml").is_file() and (out / "policy.json").is_file()
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["--pretrain-episodes", "4"], "--pretrain-episodes goes with --pretrain dp"),
+    (["--pretrain", "dp", "--pretrain-episodes", "0"], "expected a whole number >= 1"),
+    (["--pretrain", "dp", "--algo", "sac"], "not for --algo sac"),
+    (["--pretrain", "dp", "--algo", "rllib-ppo"], "not for --algo rllib-ppo"),
+])
+def test_the_command_line_refuses_pretraining_it_cannot_do(tmp_path, capsys, argv, words):
+    from hev_agents.cli import main
+
+    assert main(["train", "--out", str(tmp_path / "r"), "--timesteps", "64", *argv]) == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err and not (tmp_path / "r").exists()
