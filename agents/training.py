@@ -375,7 +375,6 @@ def _pretrain(model, params: dict, out: Path, progress: bool) -> None:
     write_text_atomic(out / "pretrain.yaml", yaml.safe_dump(record, sort_keys=False))
 
 
-
 class RunCallback(BaseCallback):
     """Checkpoints, evaluation on the held-out and validation cycles (``eval.csv``, TensorBoard),
     the validation-selected ``best/`` policy and the progress bar of one run."""
@@ -498,7 +497,8 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
         params = read_yaml_file(out / "config.yaml", "run configuration")
         if not isinstance(params, dict) or params.get("algo") not in ALGOS:
             raise ConfigError(f"{out / 'config.yaml'}: not the configuration of a run (no algo)")
-        changed = [f"--{k}" for k, v in (("n-envs", overrides.get("n_envs")), ("vehicle, --cycle or --action-mode", overrides.get("env_kwargs")),
+        changed = [f"--{k}" for k, v in (("n-envs", overrides.get("n_envs")),
+                                          ("vehicle, --cycle or --action-mode", overrides.get("env_kwargs")),
                                           ("pretrain", overrides.get("pretrain"))) if v]
         if changed:
             raise ConfigError(f"--resume continues {out} as configured: {', '.join(changed)} cannot change it "
