@@ -449,11 +449,7 @@ def _version() -> str:
         return hev_env.__version__
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="hev", description="Power-split hybrid vehicle simulation (hev_env).")
-    parser.add_argument("--version", action="version", version=f"hev_env {_version()}")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-
+def _add_simulate(sub) -> None:
     sim = sub.add_parser("simulate", help="drive a vehicle over a cycle with a supervisory controller")
     _add_vehicle_options(sim)
     sim.add_argument("--cycle", default="ftp75", help="a built-in cycle (hev cycles) or a CSV/Parquet file (default ftp75)")
@@ -468,6 +464,8 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--quiet", action="store_true", help="print nothing (with --out: just write the files)")
     sim.set_defaults(func=cmd_simulate)
 
+
+def _add_validate(sub) -> None:
     val = sub.add_parser("validate", help="compare a measured trace with a simulation (the paper's Table II)")
     val.add_argument("--measured", required=True, help="measured trace, CSV or Parquet")
     val.add_argument("--mapping", help="YAML mapping of the measured file's column names and units")
@@ -483,6 +481,8 @@ def build_parser() -> argparse.ArgumentParser:
     val.add_argument("--json", action="store_true", help="print one JSON object")
     val.set_defaults(func=cmd_validate)
 
+
+def _add_benchmark(sub) -> None:
     ben = sub.add_parser("benchmark", help="fuel economy of supervisory controllers against the DP optimum")
     ben.add_argument("--controllers", default="rule,ecms,dp,ppo",
                      help="comma-separated controllers (default rule,ecms,dp,ppo); " + CONTROLLER_HELP)
@@ -503,6 +503,8 @@ def build_parser() -> argparse.ArgumentParser:
     ben.add_argument("--json", action="store_true", help='print one JSON object {"rows": [...]}')
     ben.set_defaults(func=cmd_benchmark)
 
+
+def _add_train(sub) -> None:
     tr = sub.add_parser("train", help="train a stable-baselines3 agent on the environment (needs the rl extra)")
     tr.add_argument("--algo", choices=("ppo", "sac", "td3", "rllib-ppo"), default="ppo",
                     help="the algorithm (default ppo; rllib-ppo: RLlib's PPO, the scale extra)")
@@ -527,6 +529,8 @@ def build_parser() -> argparse.ArgumentParser:
     tr.add_argument("--quiet", action="store_true", help="no progress bar or summary")
     tr.set_defaults(func=cmd_train)
 
+
+def _add_sweep(sub) -> None:
     sw = sub.add_parser("sweep", help="seeds x hyperparameters on Ray Tune, each trial a hev train run (the scale and "
                                       "rl extras)")
     sw.add_argument("config", help="the sweep file (YAML: a sweep: section; see agents/sweep.py)")
@@ -537,6 +541,8 @@ def build_parser() -> argparse.ArgumentParser:
                                                           "only for a folder this tool wrote)")
     sw.set_defaults(func=cmd_sweep)
 
+
+def _add_export_policy(sub) -> None:
     exp = sub.add_parser("export-policy", help="convert a stable-baselines3 model.zip (and vecnormalize.pkl) to the "
                                                "project's safe policy format")
     exp.add_argument("folder", help="a folder with model.zip (or the zip itself)")
@@ -548,11 +554,25 @@ def build_parser() -> argparse.ArgumentParser:
                                                                  "any code pickled inside")
     exp.set_defaults(func=cmd_export_policy)
 
+
+def _add_cycles(sub) -> None:
     cyc = sub.add_parser("cycles", help="list the built-in drive cycles")
     cyc.add_argument("--json", action="store_true", help='print one JSON object {"cycles": [...]}')
     cyc.set_defaults(func=cmd_cycles)
-    return parser
 
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="hev", description="Power-split hybrid vehicle simulation (hev_env).")
+    parser.add_argument("--version", action="version", version=f"hev_env {_version()}")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    _add_simulate(sub)
+    _add_validate(sub)
+    _add_benchmark(sub)
+    _add_train(sub)
+    _add_sweep(sub)
+    _add_export_policy(sub)
+    _add_cycles(sub)
+    return parser
 
 COMPILING_COMMANDS = ("simulate", "validate", "benchmark", "train")
 

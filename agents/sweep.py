@@ -413,10 +413,7 @@ def trial_rows(results, sweep: Sweep, out: Path) -> list[dict]:
             status = "finished"
         failed = selected["failed"] if selected else None
         fuel = selected["soc_corrected_l_per_100km"] if selected else None
-        try:  # the run's own clock, over its resumed sessions too
-            wall = float(json.loads((run / "checkpoint" / "state.json").read_text())["wall_time_s"])
-        except (OSError, ValueError, KeyError, TypeError):
-            wall = None
+        wall = run_wall_time_s(run)
         rows.append({"trial": name, **{k: config.get("space", {}).get(k) for k in sweep.keys},
                      "seed": trial_seed(config, sweep) if config else None, "status": status, "timesteps": steps,
                      "validation_failed": failed, "validation_l_per_100km": fuel,
@@ -424,6 +421,15 @@ def trial_rows(results, sweep: Sweep, out: Path) -> list[dict]:
                      "error": "" if result.error is None else _last_line(result.error)})
     return sorted(rows, key=lambda r: (r["score"] is None, r["validation_failed"] or 0,
                                        r["validation_l_per_100km"] or 0.0, r["trial"]))
+
+
+def run_wall_time_s(run: Path) -> float | None:
+    """A training run's own clock over all its sessions (``checkpoint/state.json``; None for a run
+    without that record)."""
+    try:
+        return float(json.loads((run / "checkpoint" / "state.json").read_text())["wall_time_s"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return None
 
 
 def configuration_rows(rows: list[dict], keys: list[str]) -> list[dict]:

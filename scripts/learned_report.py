@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from hev_agents.benchmark import run_benchmark
-from hev_agents.sweep import DEFAULT_ALGO
+from hev_agents.sweep import DEFAULT_ALGO, run_wall_time_s
 from hev_env.files import write_text_atomic
 from hev_env.yaml_files import read_yaml_file
 
@@ -51,12 +51,12 @@ def _wall(row: dict) -> float | None:
     if row.get("wall_time_s"):
         return float(row["wall_time_s"])
     run = row["run"]
-    try:
-        state = json.loads((run / "checkpoint" / "state.json").read_text())
-        if "wall_time_s" in state:
-            return float(state["wall_time_s"])
+    wall = run_wall_time_s(run)
+    if wall is not None:
+        return wall
+    try:  # (a run from before that record: its files' times)
         return (run / "policy.json").stat().st_mtime - (run / "config.yaml").stat().st_mtime
-    except (OSError, ValueError):
+    except OSError:
         return None
 
 

@@ -38,17 +38,24 @@ def test_a_constant_action_drives_as_ecms_with_that_constant_factor():
     assert sum(r[0] > 0 for r in requests) > 10  # the engine ran
 
 
-def test_the_batch_computes_what_single_envs_compute():
-    from tests.envs.test_vector import assert_same  # the bit-for-bit comparison of batched results
+def batch_against_single_envs(mode: str) -> PowerSplitHEVVectorEnv:
+    """Two vehicles of ``mode`` batched and as single envs, 40 random steps equal to the last bit
+    (tests.envs.test_vector's comparison); the batch, for more checks."""
+    from tests.envs.test_vector import assert_same
 
-    kw = dict(cycle=CYCLE, action_mode="equivalence_factor", randomize={"soc_initial": (0.5, 0.7)})
+    kw = dict(cycle=CYCLE, action_mode=mode, randomize={"soc_initial": (0.5, 0.7)})
     vec = PowerSplitHEVVectorEnv(2, **kw)
     ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
     assert_same(vec.reset(seed=4), ref.reset(seed=4))
     rng = np.random.default_rng(5)
     for t in range(40):
-        actions = rng.uniform(-1.0, 1.0, size=(2, 1)).astype(np.float32)
+        actions = rng.uniform(-1.0, 1.0, size=(2, *vec.single_action_space.shape)).astype(np.float32)
         assert_same(vec.step(actions), ref.step(actions), f"step {t}")
+    return vec
+
+
+def test_the_batch_computes_what_single_envs_compute():
+    vec = batch_against_single_envs("equivalence_factor")
     with pytest.raises(ConfigError, match=r"expected numbers of shape \(2, 1\)"):
         vec.step(np.zeros((2, 2), dtype=np.float32))
 
@@ -88,16 +95,7 @@ def test_with_its_soc_reference_a_constant_action_is_ecms_with_those_settings():
 
 
 def test_the_batch_and_a_policy_of_the_soc_reference_design_agree_with_single_envs(tmp_path):
-    from tests.envs.test_vector import assert_same
-
-    kw = dict(cycle=CYCLE, action_mode="equivalence_factor_soc", randomize={"soc_initial": (0.5, 0.7)})
-    vec = PowerSplitHEVVectorEnv(2, **kw)
-    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
-    assert_same(vec.reset(seed=4), ref.reset(seed=4))
-    rng = np.random.default_rng(5)
-    for t in range(40):
-        actions = rng.uniform(-1.0, 1.0, size=(2, 2)).astype(np.float32)
-        assert_same(vec.step(actions), ref.step(actions), f"step {t}")
+    vec = batch_against_single_envs("equivalence_factor_soc")
     weights = [(np.zeros((2, 18)), np.array([-0.2, 0.5]))]
     export_layers(tmp_path, "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None,
                   {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
