@@ -54,6 +54,7 @@ import itertools
 import json
 import math
 import os
+import re
 import shutil
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -334,6 +335,17 @@ def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
           on_evaluation=report, command=f"hev sweep {sweep.source} (seed {seed}, {config['space']})")
 
 
+def trial_dirname(trial) -> str:
+    """A trial's folder name: its id, seed and values, in characters a path and the benchmark's
+    comma-separated ``--controllers ppo:PATH`` both take (Tune's own names hold commas and spaces)."""
+    values = [f"seed{trial.config['seed']}"] if "seed" in trial.config else []
+    for key, value in sorted(trial.config.get("space", {}).items()):
+        value = f"{value:.4g}" if isinstance(value, float) else str(value)
+        values.append(f"{key.rsplit('.', 1)[-1]}={value}")
+    name = "_".join([trial.trial_id, *values])
+    return re.sub(r"[^A-Za-z0-9._=+-]", "-", name)[:120]
+
+
 def _tuner(sweep: Sweep, out: Path, resume: bool, most_evaluations: int):
     from ray import tune
 
@@ -361,7 +373,7 @@ def _tuner(sweep: Sweep, out: Path, resume: bool, most_evaluations: int):
         search_alg = Repeater(OptunaSearch(seed=sweep.seeds[0]), repeat=len(sweep.seeds))
         samples = sweep.num_samples * len(sweep.seeds)
     tune_config = tune.TuneConfig(metric="score", mode="min", scheduler=scheduler, search_alg=search_alg,
-                                  num_samples=samples)
+                                  num_samples=samples, trial_dirname_creator=trial_dirname)
     run_config = tune.RunConfig(name=EXPERIMENT, storage_path=str(out), verbose=0,
                                 failure_config=tune.FailureConfig(max_failures=0))
     return tune.Tuner(trainable, param_space=_param_space(sweep), tune_config=tune_config, run_config=run_config)

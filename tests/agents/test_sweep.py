@@ -60,6 +60,7 @@ def test_a_grid_sweep_records_every_trial_exports_the_best_and_restores(tmp_path
     assert all(r["status"] == "error" and r["error"] for r in bad)
     for r in good:  # each trial an ordinary run folder, with its validation-selected policy
         run = out / "runs" / r["trial"]
+        assert f"seed{r['seed']}_n_steps=64" in r["trial"] and not set(r["trial"]) & set(", ")  # --controllers ppo:RUN
         assert (run / "config.yaml").is_file() and (run / "best" / "selected.yaml").is_file()
         assert float(r["validation_l_per_100km"]) > 0
     table = (out / "results.md").read_text()
