@@ -217,24 +217,18 @@ def _vec_env(params, seed):
 
 def evaluate(model, normalizer, cycles, env_kwargs=None) -> dict:
     """SOC-corrected mpg of the deterministic policy on each cycle (observations normalised with
-    the training statistics, frozen)."""
-    from hev_env.envs import PowerSplitHEVEnv
+    the training statistics, frozen), every cycle a vehicle of one batch (one policy call a step)."""
+    from hev_env.envs import run_episodes
+
+    def policy(obs):
+        action, _ = model.predict(normalizer.normalize_obs(obs) if normalizer is not None else obs, deterministic=True)
+        return action
 
     kwargs = {k: v for k, v in (env_kwargs or {}).items() if k not in TRAINING_ONLY_ENV_KWARGS}
-    results = {}
-    for cycle in cycles:
-        env = PowerSplitHEVEnv(cycle=cycle, **kwargs)
-        obs, _ = env.reset(seed=0)
-        done = False
-        while not done:
-            o = normalizer.normalize_obs(obs[None, :]) if normalizer is not None else obs[None, :]
-            action, _ = model.predict(o, deterministic=True)
-            obs, _, term, trunc, _ = env.step(action[0])
-            done = term or trunc
-        m = env.session.metrics()
-        results[cycle] = {"soc_corrected_mpg": m["soc_corrected_mpg"], "delta_soc": m["soc_final"] - m["soc_initial"],
-                          "soc_corrected_l_per_100km": m["soc_corrected_l_per_100km"], "terminated": bool(term)}
-    return results
+    drives = run_episodes(policy, cycles, seed=0, **kwargs) if cycles else []
+    return {cycle: {"soc_corrected_mpg": m["soc_corrected_mpg"], "delta_soc": m["soc_final"] - m["soc_initial"],
+                    "soc_corrected_l_per_100km": m["soc_corrected_l_per_100km"], "terminated": m["terminated"]}
+            for cycle, m in zip(cycles, drives)}
 
 
 def _check_cycles(params: dict) -> tuple[list, list]:

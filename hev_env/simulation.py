@@ -295,6 +295,10 @@ class DriveSession:
         trace["overrides"] = trace["overrides"].astype(int)
         return trace
 
+    def fuel_metrics(self) -> dict:
+        """The drive so far: distance, fuel, SOC and SOC-corrected fuel (:func:`fuel_metrics`)."""
+        return fuel_metrics(self.plant, self.soc_initial)
+
     def metrics(self, trace: pd.DataFrame | None = None, wall_time_s: float = float("nan")) -> dict:
         trace = self.trace() if trace is None else trace
         metrics = _metrics(self.plant, self.control_state, trace, self.cycle, wall_time_s, self.soc_initial)
@@ -373,7 +377,9 @@ def simulate(vehicle: Vehicle | str = DEFAULT_VEHICLE, cycle: Cycle | str = "ftp
     return Result(trace=trace, metrics=session.metrics(trace, wall), vehicle=vehicle, cycle=cycle)
 
 
-def _metrics(plant: Plant, cs: np.ndarray, trace: pd.DataFrame, cycle: Cycle, wall: float, soc_initial: float) -> dict:
+def fuel_metrics(plant: Plant, soc_initial: float) -> dict:
+    """A drive's distance, fuel and SOC-corrected fuel, from the plant's state and energy books
+    alone (no trace: what a batch's vehicle, whose session keeps none, can report)."""
     v = plant.vehicle
     books = plant.energy_balance()
     distance_km = plant.state[PL.S.distance] / 1000.0
@@ -383,23 +389,28 @@ def _metrics(plant: Plant, cs: np.ndarray, trace: pd.DataFrame, cycle: Cycle, wa
     def per_100km(kg):
         return accounting.litres_per_100km(kg, v.engine.fuel_density_kg_per_l, distance_km)
 
-    mpg = accounting.mpg
     l100 = per_100km(fuel_kg)
     l100_corr = per_100km(max(fuel_kg + fuel_equiv_kg, 0.0))
-    steps = max(cs[CL.K.steps], 1.0)
-    power = trace["battery_power_kw"].to_numpy()
-    metrics = {
+    return {
         "distance_km": distance_km,
         "duration_s": float(plant.state[PL.S.time]),
         "fuel_kg": fuel_kg,
         "fuel_l_per_100km": l100,
-        "mpg": mpg(l100),
+        "mpg": accounting.mpg(l100),
         "soc_initial": soc_initial,
         "soc_final": float(plant.state[PL.S.soc]),
         "soc_corrected_l_per_100km": l100_corr,
-        "soc_corrected_mpg": mpg(l100_corr),
+        "soc_corrected_mpg": accounting.mpg(l100_corr),
         "soc_correction_efficiency": accounting.soc_correction_efficiency(v),
         "battery_energy_used_kj": books["battery_chemical"] / 1e3,
+    }
+
+
+def _metrics(plant: Plant, cs: np.ndarray, trace: pd.DataFrame, cycle: Cycle, wall: float, soc_initial: float) -> dict:
+    steps = max(cs[CL.K.steps], 1.0)
+    power = trace["battery_power_kw"].to_numpy()
+    metrics = {
+        **fuel_metrics(plant, soc_initial),
         "engine_on_fraction": cs[CL.K.engine_on_steps] / steps,
         "engine_starts": int(cs[CL.K.engine_starts]),
         "battery_power_mean_abs_kw": float(np.mean(np.abs(power))),
@@ -407,7 +418,7 @@ def _metrics(plant: Plant, cs: np.ndarray, trace: pd.DataFrame, cycle: Cycle, wa
         "mode_fractions": {name: cs[CL.K.mode_steps + i] / steps for i, name in enumerate(PL.MODE_NAMES)},
         "speed_error_rms_mps": float(np.sqrt(cs[CL.K.err_sq_sum] / steps)),
         "speed_error_max_mps": float(cs[CL.K.err_max]),
-        "energy_residual_fraction": books["residual_fraction"],
+        "energy_residual_fraction": plant.energy_balance()["residual_fraction"],
         "override_fractions": {name: cs[CL.K.override_steps + i] / steps for i, name in enumerate(CL.OVERRIDE_NAMES)},
         **drivability_metrics(cs),
         "wall_time_s": wall,

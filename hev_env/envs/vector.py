@@ -231,7 +231,10 @@ class PowerSplitHEVVectorEnv(VectorEnv):
 
     def step(self, actions):
         resetting = self._resetting()
-        active = ~resetting
+        return self._step(actions, resetting, ~resetting)
+
+    def _step(self, actions, resetting, active):
+        """A step of the ``active`` vehicles; the others are reset (``resetting``) or wait."""
         power, gen_brake = self._commands(actions, active)
         self._drive(active, power, gen_brake)
         self._k[active] += 1
@@ -243,7 +246,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
         rewards = np.where(active, sum(terms.values()), 0.0)
         inputs = self._observe(rows, active)
         infos = self._step_infos(active, inputs, rows, terms, power, gen_brake, flags, failures)
-        self._ended = ended.copy()
+        self._ended = ended | (self._ended & ~active & ~resetting)  # (a waiting vehicle stays ended)
         infos = self._autoreset(infos, resetting, ended)
         return self._obs.copy(), rewards, terminated, truncated, infos
 
@@ -425,6 +428,34 @@ class PowerSplitHEVVectorEnv(VectorEnv):
             env.close()
             env.session = None
         self._lists, self._started = {}, False
+
+
+def run_episodes(policy, cycles, *, seed: int | None = 0, **env_kwargs) -> list[dict]:
+    """One episode on each of ``cycles`` (names or :class:`~hev_env.cycles.Cycle`), every one a
+    vehicle of one batch: what a loop of single envs, each reset with ``seed``, gives, at the cost
+    of one batched step per time step. ``policy`` maps the batch's observations, shape
+    (vehicles, observation), to their actions; a vehicle whose episode has ended waits (its action
+    ignored) for the others. Returns, per cycle, the drive's :meth:`~hev_env.simulation.DriveSession.fuel_metrics`
+    with ``terminated`` and ``failure`` (the reason a vehicle failed, or None)."""
+    cycles = list(cycles)
+    if not cycles:
+        raise ConfigError("run_episodes: no cycles given")
+    n = len(cycles)
+    env = PowerSplitHEVVectorEnv(n, autoreset_mode=AutoresetMode.DISABLED, **{**env_kwargs, "cycle": cycles[0]})
+    for i, cycle in enumerate(cycles):  # (reset() gives every vehicle the same options)
+        env._reset_vehicle(i, seed, {"cycle": cycle})
+    env._publish(range(n))
+    env._started = True
+    obs = env._obs.copy()
+    waiting = np.zeros(n, dtype=bool)
+    results: list = [None] * n
+    while not waiting.all():
+        obs, _, terminated, truncated, infos = env._step(policy(obs), np.zeros(n, dtype=bool), ~waiting)
+        for i in np.flatnonzero(terminated | truncated):
+            failure = infos["failure"][i] if "failure" in infos and infos["_failure"][i] else None
+            results[i] = {**env.session(i).fuel_metrics(), "terminated": bool(terminated[i]), "failure": failure}
+        waiting |= terminated | truncated
+    return results
 
 
 def _seeds(seed, n: int) -> list:

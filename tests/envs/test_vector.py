@@ -8,7 +8,7 @@ from gymnasium.wrappers.common import TimeLimit
 
 import hev_env
 from hev_env import Cycle, ConfigError
-from hev_env.envs import ENV_ID, PowerSplitHEVEnv, PowerSplitHEVVectorEnv
+from hev_env.envs import ENV_ID, PowerSplitHEVEnv, PowerSplitHEVVectorEnv, run_episodes
 from hev_env.envs import observation as OBS
 
 # two cycles of different lengths, so that episodes end at different steps within one batch
@@ -309,3 +309,30 @@ def test_ctrl_c_while_stepping_is_a_keyboard_interrupt():
     finally:
         signal.signal(signal.SIGINT, previous)
     vec.step(actions)  # and the batch steps on
+
+
+@pytest.mark.parametrize("mode", ["engine_power", "equivalence_factor"])
+def test_run_episodes_gives_what_single_envs_give_cycle_by_cycle(mode):
+    """One batch of four cycles of different lengths, one of them failing (the wall), against a
+    single env per cycle driven by the same row-wise policy: equal to the last bit; the vehicles
+    that end first wait for the rest."""
+    weights = np.random.default_rng(7).normal(scale=0.5, size=(OBS.SIZE, 2 if mode == "engine_power" else 1))
+
+    def policy(obs):  # a deterministic function of each row alone
+        return np.tanh(obs.astype(np.float64) @ weights).astype(np.float32)
+
+    cycles = ["stop_and_go", BLIP, WALL, "synthetic:3"]
+    got = run_episodes(policy, cycles, seed=0, action_mode=mode, ambient_temp_c=10.0)
+    for cycle, drive in zip(cycles, got):
+        env = PowerSplitHEVEnv(cycle=cycle, action_mode=mode, ambient_temp_c=10.0)
+        obs, _ = env.reset(seed=0)
+        done = False
+        while not done:
+            obs, _, term, trunc, info = env.step(policy(obs[None, :])[0])
+            done = term or trunc
+        want = {**env.session.fuel_metrics(), "terminated": term, "failure": info.get("failure")}
+        np.testing.assert_equal(drive, want, err_msg=str(getattr(cycle, "name", cycle)))  # (NaN: the wall's 0 km)
+    assert [d["terminated"] for d in got] == [False, False, True, False] and "rolls backwards" in got[2]["failure"]
+    assert got[0]["duration_s"] != got[1]["duration_s"] != got[3]["duration_s"]
+    with pytest.raises(ConfigError, match="no cycles"):
+        run_episodes(policy, [])
