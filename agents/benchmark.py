@@ -47,6 +47,7 @@ ROW_KEYS = ("controller", "cycle", "vehicle", "soc_initial", "soc_corrected_l_pe
             *DRIVABILITY_KEYS, "drivability_vs_ecms", "wall_time_s")
 CHARGE_SUSTAINING_SHARE = 0.01  # SAE J1711: |net battery energy| within 1 % of the fuel energy
 DP_TARGET_MISS = 0.005  # a DP replay further than this from the run's final SOC gives no pct_of_dp
+FAR_FROM_INITIAL_SOC = 0.02  # a run ending further than this from its initial SOC gets a second DP solve, from scratch
 WILDCARDS = "*?["
 ABOVE_DP_MARGIN = 1e-6  # percent: rounding, not a better controller (any row above 100 % is flagged)
 DP_TOLERANCE_PCT = 0.3  # the DP's stated optimality: no controller scores above 100 + this
@@ -160,14 +161,22 @@ def drivability_vs(row: dict, ecms: dict) -> str:
 
 
 def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
-    """The DP's fuel [kg] from the run's initial to its final SOC (None: beyond the DP's reach)."""
+    """The DP's fuel [kg] from the run's initial to its final SOC (None: beyond the DP's reach):
+    the best replay of the solves to that SOC, one from the charge-sustaining solve's corrections
+    and, for a run that ends beyond ``FAR_FROM_INITIAL_SOC``, one from none (the corrections were
+    measured on the charge-sustaining path, and a path that charges or drains far from it can
+    price the other way: ``scripts/dp_report.py --parts far``)."""
     target = m["soc_final"]
-    sol = base
-    if abs(target - base.replay.soc[-1]) > 1e-4:
-        sol = solve(vehicle, cycle, soc_initial=base.soc_initial, soc_final=target, start_from=base)
-    if abs(target - sol.replay.soc[-1]) > DP_TARGET_MISS:
-        return None
-    return sol.fuel_to(target)
+    if abs(target - base.replay.soc[-1]) <= 1e-4:
+        solutions = [base]
+    else:
+        solutions = [solve(vehicle, cycle, soc_initial=base.soc_initial, soc_final=target, start_from=base)]
+        if abs(target - base.soc_initial) > FAR_FROM_INITIAL_SOC:
+            dt, engine_c, ambient_c = base.run
+            solutions.append(solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, engine_temp_c=engine_c,
+                                   ambient_temp_c=ambient_c))
+    reached = [sol.fuel_to(target) for sol in solutions if abs(target - sol.replay.soc[-1]) <= DP_TARGET_MISS]
+    return min(reached) if reached else None
 
 
 def _row(vehicle, cycle, name: str, m: dict, dp_fuel_kg: float | None) -> dict:

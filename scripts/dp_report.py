@@ -2,7 +2,7 @@
 temperature's effect, and the solve time.
 
     python scripts/dp_report.py [--vehicle escape_hybrid_2005] [--cycles ...] [--study ftp75,udds]
-                                [--parts agreement,grid,temperature,timing]
+                                [--parts agreement,grid,temperature,timing,far] [--far stop_and_go]
 
 Every figure is the policy's replay in the full plant, except the "planned" columns (the plan on
 the corrected quasi-static stages). Tables print as markdown.
@@ -22,7 +22,9 @@ from hev_env.errors import ConfigError
 from hev_agents.dp import AGREEMENT_FUEL, AGREEMENT_SOC, load_dp_config, solve
 
 RANDOM_CYCLES = ("synthetic:1", "synthetic:2", "synthetic:3")
-PARTS = ("agreement", "grid", "temperature", "timing")
+PARTS = ("agreement", "grid", "temperature", "timing", "far")
+FAR_FACTORS = (2.0, 2.5, 3.0, 3.5)  # constant equivalence factors: from draining to charging hard
+FAR_SOCS = (0.5, 0.6, 0.7)
 
 
 def agreement(vehicle, cycles, grid) -> None:
@@ -108,6 +110,46 @@ def timing(vehicle, cycles, grid, repeats: int = 3) -> None:
               f"| {statistics.median(i.replay_time_s for i in sol.iterations):.3f} |", flush=True)
 
 
+def far_study(vehicle, cycles) -> None:
+    """Runs that end far from their initial SOC, scored as the benchmark scores them: ECMS with a
+    constant equivalence factor (no SOC feedback) from several SOCs, cold and warm, against the
+    DP solved to each run's final SOC from the charge-sustaining solve's corrections alone and
+    with the second solve from none that the benchmark adds for such runs (``pct_of_dp``)."""
+    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, _dp_fuel_to
+    from hev_agents.dp import DynamicProgramming
+    from hev_agents.ecms import ECMS, load_ecms_config
+
+    print("\n### Runs that end far from their initial SOC (ECMS at a constant equivalence factor)\n")
+    print("| cycle | engine start | initial SOC | factor | final - initial SOC | % of DP, corrections of the charge-sustaining solve "
+          "| % of DP (the benchmark's) |")
+    print("|---|---|---|---|---|---|---|")
+    shipped = load_ecms_config(vehicle=vehicle.name)
+    worst = {}
+    for name in cycles:
+        cycle = hev_env.load_cycle(name)
+        for engine_c in (None, 90.0):
+            start = "warm" if engine_c is not None or cycle.warm_start else "cold"
+            for soc0 in FAR_SOCS:
+                dp = DynamicProgramming()
+                hev_env.simulate(vehicle, cycle, dp, soc_initial=soc0, engine_temp_c=engine_c)
+                base = dp.solution
+                for factor in FAR_FACTORS:
+                    config = dataclasses.replace(shipped, equivalence_factor=factor, soc_gain=0.0, soc_integral_gain=0.0)
+                    m = hev_env.simulate(vehicle, cycle, ECMS(config), soc_initial=soc0, engine_temp_c=engine_c).metrics
+                    far = abs(m["soc_final"] - soc0) > FAR_FROM_INITIAL_SOC
+                    corrected = solve(vehicle, cycle, soc_initial=soc0, soc_final=m["soc_final"], start_from=base)
+                    one = corrected.fuel_to(m["soc_final"]) if abs(corrected.replay.soc[-1] - m["soc_final"]) <= 0.005 else None
+                    both = _dp_fuel_to(vehicle, cycle, base, m)
+                    pct = [None if f is None else 100.0 * f / m["fuel_kg"] for f in (one, both)]
+                    if far and pct[1] is not None:
+                        worst[start] = max(worst.get(start, 0.0), pct[1])
+                    shown = ["-" if p is None else f"{p:.1f}" for p in pct]
+                    print(f"| {name} | {start} | {soc0:.1f} | {factor:.1f} | {m['soc_final'] - soc0:+.3f} | {shown[0]} "
+                          f"| {shown[1]} |", flush=True)
+    print("\nhighest % of DP (the benchmark's) of a run ending beyond "
+          f"{FAR_FROM_INITIAL_SOC:g} of its initial SOC: " + ", ".join(f"{k} {v:.1f} %" for k, v in sorted(worst.items())))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
@@ -115,6 +157,7 @@ def main():
                         help="cycles of the agreement table (default: every built-in and three random ones)")
     parser.add_argument("--study", default="ftp75,udds", help="cycles of the grid, temperature and timing studies")
     parser.add_argument("--parts", default=",".join(PARTS), help=f"any of {', '.join(PARTS)}")
+    parser.add_argument("--far", default="stop_and_go", help="cycles of the far-from-initial-SOC study")
     args = parser.parse_args()
     vehicle = hev_env.load_vehicle(args.vehicle)
     grid = load_dp_config()
@@ -132,6 +175,8 @@ def main():
         temperature_study(vehicle, study, grid)
     if "timing" in parts:
         timing(vehicle, study[:1], grid)
+    if "far" in parts:
+        far_study(vehicle, args.far.split(","))
 
 
 if __name__ == "__main__":

@@ -223,6 +223,29 @@ def test_no_controller_beats_the_dp_on_short_cycles():
         assert r["pct_of_dp"] is not None and 80.0 < r["pct_of_dp"] <= 100 + DP_TOLERANCE_PCT, r
 
 
+def test_a_run_ending_far_from_its_initial_soc_is_scored_against_a_second_solve_from_scratch():
+    """ECMS at a constant factor of 3 (no SOC feedback) charges the Prius's battery by 0.12 over
+    the stop-and-go test. The charge-sustaining solve's corrections, measured on another path,
+    priced the DP to that SOC at 102 % of the run (scripts/dp_report.py --parts far); the
+    benchmark's second solve, from no corrections, brings it within the DP's tolerance, and the
+    benchmark takes the better of the two."""
+    import dataclasses
+
+    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, _dp_fuel_to
+
+    vehicle, cycle = hev_env.load_vehicle("prius_2010"), hev_env.load_cycle(SHORT)
+    dp = DynamicProgramming()
+    hev_env.simulate(vehicle, cycle, dp, soc_initial=0.6, **WARM)
+    config = dataclasses.replace(load_ecms_config(vehicle="prius_2010"), equivalence_factor=3.0, soc_gain=0.0,
+                                 soc_integral_gain=0.0)
+    m = hev_env.simulate(vehicle, cycle, ECMS(config), soc_initial=0.6, **WARM).metrics
+    assert m["soc_final"] - 0.6 > FAR_FROM_INITIAL_SOC
+    corrected = solve(vehicle, cycle, soc_initial=0.6, soc_final=m["soc_final"], start_from=dp.solution)
+    scored = _dp_fuel_to(vehicle, cycle, dp.solution, m)
+    assert scored <= corrected.fuel_to(m["soc_final"])
+    assert 90.0 < 100.0 * scored / m["fuel_kg"] <= 100.0 + DP_TOLERANCE_PCT
+
+
 def test_benchmark_flags_what_a_reader_must_know():
     row = {"charge_sustaining": False, "pct_of_dp": 100.5}
     assert flags(row) == "not charge-sustaining; ABOVE THE DP"
