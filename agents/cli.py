@@ -9,6 +9,7 @@ traceback. Any other exception is a bug, and shows its traceback.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import math
 import sys
@@ -337,8 +338,14 @@ def _evaluation_note(run: Path) -> str:
         steps = int(params.get("total_timesteps") or 0)
     freq = int(params.get("eval_freq", 50000))
     if (run / "eval.csv").is_file():
-        when = (f"every {freq} steps and at the end" if steps >= freq else
-                f"at the end only: the run's {steps} steps are fewer than eval_freq {freq}")
+        with open(run / "eval.csv", newline="") as f:
+            points = sorted({int(row[0]) for row in list(csv.reader(f))[1:] if row and row[0].isdigit()})
+        shown = ", ".join(map(str, points)) if len(points) <= 5 else f"{points[0]}, {points[1]}, ..., {points[-1]}"
+        when = f"at {shown} steps" if points else "no evaluation written yet"
+        if 0 in points:
+            when += "; 0 is the policy cloned from the DP, before any RL"
+        if len([p for p in points if p > 0]) <= 1 and steps < freq:
+            when += f"; the run's {steps} steps are fewer than eval_freq {freq}"
         return f"  evaluation: {run / 'eval.csv'} ({when})"
     if not (params.get("eval_cycles") or params.get("validation_cycles")):
         return "  no evaluation: the configuration has no eval_cycles or validation_cycles"

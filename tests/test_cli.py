@@ -158,26 +158,30 @@ def test_make_vehicle_maps_has_usage():
     assert bad.returncode == 2 and "invalid choice: 'escape_hybrid'" in bad.stderr and "Traceback" not in bad.stderr
 
 
-def _run_folder(folder, steps: int, eval_freq: int, eval_cycles, evaluated: bool):
+def _run_folder(folder, steps: int, eval_freq: int, eval_cycles, evaluated, pretrained: bool = False):
     folder.mkdir()
     (folder / "config.yaml").write_text(json.dumps({"algo": "ppo", "total_timesteps": steps, "eval_freq": eval_freq,
                                                     "eval_cycles": eval_cycles, "validation_cycles": []}))
     (folder / "checkpoint").mkdir()
     (folder / "checkpoint" / "state.json").write_text(json.dumps({"num_timesteps": steps, "n_updates": 1}))
     if evaluated:
-        (folder / "eval.csv").write_text("timesteps,cycle\n")
+        points = ([0] if pretrained else []) + list(range(eval_freq, steps, eval_freq)) + [steps]
+        (folder / "eval.csv").write_text("timesteps,cycle\n" + "".join(f"{n},hwfet\n" for n in points))
     return folder
 
 
 @pytest.mark.parametrize("steps, freq, cycles, evaluated, words", [
-    (128, 50000, ["hwfet"], True, ["eval.csv", "at the end only", "128 steps", "eval_freq 50000"]),
-    (60000, 50000, ["hwfet"], True, ["eval.csv", "every 50000 steps and at the end"]),
+    (128, 50000, ["hwfet"], True, ["eval.csv", "at 128 steps;", "128 steps are fewer than eval_freq 50000"]),
+    (60000, 50000, ["hwfet"], True, ["eval.csv", "at 50000, 60000 steps)"]),
+    (300000, 50000, ["hwfet"], True, ["at 50000, 100000, ..., 300000 steps)"]),
+    (128, 50000, ["hwfet"], "pretrained", ["at 0, 128 steps; 0 is the policy cloned from the DP", "fewer than eval_freq"]),
     (128, 50000, ["hwfet"], False, ["no evaluation", "eval.csv is missing"]),
     (128, 50000, [], False, ["no evaluation", "no eval_cycles or validation_cycles"]),
 ])
 def test_the_train_summary_says_what_was_evaluated(tmp_path, steps, freq, cycles, evaluated, words):
     from hev_agents.cli import _evaluation_note
 
-    note = _evaluation_note(_run_folder(tmp_path / "run", steps, freq, cycles, evaluated))
+    note = _evaluation_note(_run_folder(tmp_path / "run", steps, freq, cycles, bool(evaluated),
+                                        pretrained=evaluated == "pretrained"))
     assert all(w in note for w in words), note
-    assert ("eval.csv (" in note) == evaluated
+    assert ("eval.csv (" in note) == bool(evaluated)
