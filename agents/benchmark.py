@@ -160,23 +160,32 @@ def drivability_vs(row: dict, ecms: dict) -> str:
     return ", ".join(worse)
 
 
-def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
-    """The DP's fuel [kg] from the run's initial to its final SOC (None: beyond the DP's reach):
-    the best replay of the solves to that SOC, one from the charge-sustaining solve's corrections
-    and, for a run that ends beyond ``FAR_FROM_INITIAL_SOC``, one from none (the corrections were
+def dp_solutions(vehicle, cycle, base: DPSolution, target: float) -> list[DPSolution]:
+    """The DP solved to ``target`` from the same SOC, control step and temperatures as ``base``
+    (the charge-sustaining solve): from ``base``'s corrections and, for a target more than
+    ``FAR_FROM_INITIAL_SOC`` from the initial SOC, from none as well (the corrections were
     measured on the charge-sustaining path, and a path that charges or drains far from it can
     price the other way: ``scripts/dp_report.py --parts far``)."""
-    target = m["soc_final"]
     if abs(target - base.replay.soc[-1]) <= 1e-4:
-        solutions = [base]
-    else:
-        solutions = [solve(vehicle, cycle, soc_initial=base.soc_initial, soc_final=target, start_from=base)]
-        if abs(target - base.soc_initial) > FAR_FROM_INITIAL_SOC:
-            dt, engine_c, ambient_c = base.run
-            solutions.append(solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, engine_temp_c=engine_c,
-                                   ambient_temp_c=ambient_c))
+        return [base]
+    dt, engine_c, ambient_c = base.run
+    solutions = [solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, start_from=base)]
+    if abs(target - base.soc_initial) > FAR_FROM_INITIAL_SOC:
+        solutions.append(solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, engine_temp_c=engine_c,
+                               ambient_temp_c=ambient_c))
+    return solutions
+
+
+def dp_fuel_to(solutions: list[DPSolution], target: float) -> float | None:
+    """The best of the solutions' replays priced to ``target`` (None: none ends within
+    ``DP_TARGET_MISS`` of it)."""
     reached = [sol.fuel_to(target) for sol in solutions if abs(target - sol.replay.soc[-1]) <= DP_TARGET_MISS]
     return min(reached) if reached else None
+
+
+def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
+    """The DP's fuel [kg] from the run's initial to its final SOC (None: beyond the DP's reach)."""
+    return dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"])
 
 
 def _row(vehicle, cycle, name: str, m: dict, dp_fuel_kg: float | None) -> dict:

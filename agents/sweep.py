@@ -336,8 +336,10 @@ def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
 
 
 def trial_dirname(trial) -> str:
-    """A trial's folder name: its id, seed and values, in characters a path and the benchmark's
-    comma-separated ``--controllers ppo:PATH`` both take (Tune's own names hold commas and spaces)."""
+    """A trial's folder name: its id, its seed (grid and random searches: an optuna trial's seed
+    is its place among its configuration's repeats, known only when it runs) and its values, in
+    characters a path and the benchmark's comma-separated ``--controllers ppo:PATH`` both take
+    (Tune's own names hold commas and spaces)."""
     values = [f"seed{trial.config['seed']}"] if "seed" in trial.config else []
     for key, value in sorted(trial.config.get("space", {}).items()):
         value = f"{value:.4g}" if isinstance(value, float) else str(value)

@@ -115,7 +115,7 @@ def far_study(vehicle, cycles) -> None:
     constant equivalence factor (no SOC feedback) from several SOCs, cold and warm, against the
     DP solved to each run's final SOC from the charge-sustaining solve's corrections alone and
     with the second solve from none that the benchmark adds for such runs (``pct_of_dp``)."""
-    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, _dp_fuel_to
+    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
     from hev_agents.dp import DynamicProgramming
     from hev_agents.ecms import ECMS, load_ecms_config
 
@@ -137,10 +137,9 @@ def far_study(vehicle, cycles) -> None:
                     config = dataclasses.replace(shipped, equivalence_factor=factor, soc_gain=0.0, soc_integral_gain=0.0)
                     m = hev_env.simulate(vehicle, cycle, ECMS(config), soc_initial=soc0, engine_temp_c=engine_c).metrics
                     far = abs(m["soc_final"] - soc0) > FAR_FROM_INITIAL_SOC
-                    corrected = solve(vehicle, cycle, soc_initial=soc0, soc_final=m["soc_final"], start_from=base)
-                    one = corrected.fuel_to(m["soc_final"]) if abs(corrected.replay.soc[-1] - m["soc_final"]) <= 0.005 else None
-                    both = _dp_fuel_to(vehicle, cycle, base, m)
-                    pct = [None if f is None else 100.0 * f / m["fuel_kg"] for f in (one, both)]
+                    solutions = dp_solutions(vehicle, cycle, base, m["soc_final"])
+                    fuel = [dp_fuel_to(solutions[:1], m["soc_final"]), dp_fuel_to(solutions, m["soc_final"])]
+                    pct = [None if f is None else 100.0 * f / m["fuel_kg"] for f in fuel]
                     if far and pct[1] is not None:
                         worst[start] = max(worst.get(start, 0.0), pct[1])
                     shown = ["-" if p is None else f"{p:.1f}" for p in pct]

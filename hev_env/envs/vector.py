@@ -30,6 +30,7 @@ from ..control import layout as CL
 from ..control.layout import OVERRIDE_NAMES
 from ..control.loop import drive_batch, set_vehicle, vehicle_list
 from ..control.low_level import warming_up
+from ..cycles import Cycle
 from ..errors import ConfigError
 from ..plant import layout as PL
 from ..plant.plant import fault_message
@@ -432,30 +433,37 @@ class PowerSplitHEVVectorEnv(VectorEnv):
 
 def run_episodes(policy, cycles, *, seed: int | None = 0, **env_kwargs) -> list[dict]:
     """One episode on each of ``cycles`` (names or :class:`~hev_env.cycles.Cycle`), every one a
-    vehicle of one batch: what a loop of single envs, each reset with ``seed``, gives, at the cost
-    of one batched step per time step. ``policy`` maps the batch's observations, shape
+    vehicle of one batch: what a loop of single envs, each reset with ``seed``, gives (to the last
+    bit for a policy that maps each row alone; a neural network's batched forward pass can differ
+    from its one-row pass in the last bits), at the cost of one batched step per time step. ``policy`` maps the batch's observations, shape
     (vehicles, observation), to their actions; a vehicle whose episode has ended waits (its action
     ignored) for the others. Returns, per cycle, the drive's :meth:`~hev_env.simulation.DriveSession.fuel_metrics`
     with ``terminated`` and ``failure`` (the reason a vehicle failed, or None)."""
-    cycles = list(cycles)
-    if not cycles:
-        raise ConfigError("run_episodes: no cycles given")
+    if isinstance(cycles, (str, Cycle)) or not isinstance(cycles, (list, tuple)) or not cycles:
+        raise ConfigError(f"run_episodes: cycles = {str(cycles)[:60]} is not allowed: expected a non-empty list of "
+                          "cycles (names or Cycles)")
+    if any(isinstance(c, str) and c == "random" for c in cycles):
+        raise ConfigError("run_episodes: 'random' is not a cycle to drive: name each cycle ('synthetic' draws one)")
+    seed = _seeds(seed, 1)[0]  # (checked; every cycle is driven from this one seed, as a single env would be)
     n = len(cycles)
     env = PowerSplitHEVVectorEnv(n, autoreset_mode=AutoresetMode.DISABLED, **{**env_kwargs, "cycle": cycles[0]})
-    for i, cycle in enumerate(cycles):  # (reset() gives every vehicle the same options)
-        env._reset_vehicle(i, seed, {"cycle": cycle})
-    env._publish(range(n))
-    env._started = True
-    obs = env._obs.copy()
-    waiting = np.zeros(n, dtype=bool)
-    results: list = [None] * n
-    while not waiting.all():
-        obs, _, terminated, truncated, infos = env._step(policy(obs), np.zeros(n, dtype=bool), ~waiting)
-        for i in np.flatnonzero(terminated | truncated):
-            failure = infos["failure"][i] if "failure" in infos and infos["_failure"][i] else None
-            results[i] = {**env.session(i).fuel_metrics(), "terminated": bool(terminated[i]), "failure": failure}
-        waiting |= terminated | truncated
-    return results
+    try:
+        for i, cycle in enumerate(cycles):  # (reset() gives every vehicle the same options)
+            env._reset_vehicle(i, seed, {"cycle": cycle})
+        env._publish(range(n))
+        env._started = True
+        obs = env._obs.copy()
+        waiting = np.zeros(n, dtype=bool)
+        results: list = [None] * n
+        while not waiting.all():
+            obs, _, terminated, truncated, infos = env._step(policy(obs), np.zeros(n, dtype=bool), ~waiting)
+            for i in np.flatnonzero(terminated | truncated):
+                failure = infos["failure"][i] if "failure" in infos and infos["_failure"][i] else None
+                results[i] = {**env.session(i).fuel_metrics(), "terminated": bool(terminated[i]), "failure": failure}
+            waiting |= terminated | truncated
+        return results
+    finally:
+        env.close()
 
 
 def _seeds(seed, n: int) -> list:

@@ -231,7 +231,7 @@ def test_a_run_ending_far_from_its_initial_soc_is_scored_against_a_second_solve_
     benchmark takes the better of the two."""
     import dataclasses
 
-    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, _dp_fuel_to
+    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
 
     vehicle, cycle = hev_env.load_vehicle("prius_2010"), hev_env.load_cycle(SHORT)
     dp = DynamicProgramming()
@@ -240,10 +240,11 @@ def test_a_run_ending_far_from_its_initial_soc_is_scored_against_a_second_solve_
                                  soc_integral_gain=0.0)
     m = hev_env.simulate(vehicle, cycle, ECMS(config), soc_initial=0.6, **WARM).metrics
     assert m["soc_final"] - 0.6 > FAR_FROM_INITIAL_SOC
-    corrected = solve(vehicle, cycle, soc_initial=0.6, soc_final=m["soc_final"], start_from=dp.solution)
-    scored = _dp_fuel_to(vehicle, cycle, dp.solution, m)
-    assert scored <= corrected.fuel_to(m["soc_final"])
-    assert 90.0 < 100.0 * scored / m["fuel_kg"] <= 100.0 + DP_TOLERANCE_PCT
+    solutions = dp_solutions(vehicle, cycle, dp.solution, m["soc_final"])
+    assert len(solutions) == 2 and solutions[1].run == dp.solution.run  # the same step and temperatures
+    first, scored = (100.0 * dp_fuel_to(sols, m["soc_final"]) / m["fuel_kg"] for sols in (solutions[:1], solutions))
+    assert first > 100.0 + DP_TOLERANCE_PCT  # what the second solve is for (101.98 % when written)
+    assert 90.0 < scored <= 100.0 + DP_TOLERANCE_PCT
 
 
 def test_benchmark_flags_what_a_reader_must_know():

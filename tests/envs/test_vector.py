@@ -334,5 +334,9 @@ def test_run_episodes_gives_what_single_envs_give_cycle_by_cycle(mode):
         np.testing.assert_equal(drive, want, err_msg=str(getattr(cycle, "name", cycle)))  # (NaN: the wall's 0 km)
     assert [d["terminated"] for d in got] == [False, False, True, False] and "rolls backwards" in got[2]["failure"]
     assert got[0]["duration_s"] != got[1]["duration_s"] != got[3]["duration_s"]
-    with pytest.raises(ConfigError, match="no cycles"):
-        run_episodes(policy, [])
+    for cycles, words in (([], "expected a non-empty list"), ("ftp75", "expected a non-empty list"),
+                          (["random"], "'random' is not a cycle to drive")):
+        with pytest.raises(ConfigError, match=words):
+            run_episodes(policy, cycles)
+    with pytest.raises(ConfigError, match="seed = -1 is not allowed"):
+        run_episodes(policy, [BLIP], seed=-1)
