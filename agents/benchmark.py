@@ -22,6 +22,7 @@ initial SOCs run in parallel processes when there are cores for them.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import glob
 import io
 import math
@@ -38,7 +39,7 @@ from hev_env.control.drivability import DRIVABILITY_KEYS
 from hev_env.errors import ConfigError
 
 from .distributed import share_cores
-from .dp import DynamicProgramming, DPSolution, solve
+from .dp import DynamicProgramming, DPSolution, load_dp_config, solve
 
 ROW_KEYS = ("controller", "cycle", "vehicle", "soc_initial", "soc_corrected_l_per_100km", "soc_corrected_mpg",
             "epa_weighted_mpg", "fuel_l_per_100km", "mpg", "delta_soc", "charge_sustaining",
@@ -163,15 +164,18 @@ def drivability_vs(row: dict, ecms: dict) -> str:
 def dp_solutions(vehicle, cycle, base: DPSolution, target: float) -> list[DPSolution]:
     """The DP solved to ``target`` from the same SOC, control step and temperatures as ``base``
     (the charge-sustaining solve): from ``base``'s corrections and, for a target more than
-    ``FAR_FROM_INITIAL_SOC`` from the initial SOC, from none as well (the corrections were
-    measured on the charge-sustaining path, and a path that charges or drains far from it can
-    price the other way: ``scripts/dp_report.py --parts far``)."""
+    ``FAR_FROM_INITIAL_SOC`` from the initial SOC, from none as well, through all of the
+    configuration's iterations (the corrections were measured on the charge-sustaining path, and
+    a path that charges or drains far from it can price the other way; each iteration is one more
+    replay in the plant to choose the best from: ``scripts/dp_report.py --parts far``)."""
     if abs(target - base.replay.soc[-1]) <= 1e-4:
         return [base]
     dt, engine_c, ambient_c = base.run
     solutions = [solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, start_from=base)]
     if abs(target - base.soc_initial) > FAR_FROM_INITIAL_SOC:
-        solutions.append(solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, engine_temp_c=engine_c,
+        grid = load_dp_config()
+        every = dataclasses.replace(grid, min_iterations=grid.max_iterations)
+        solutions.append(solve(vehicle, cycle, dt, base.soc_initial, every, soc_final=target, engine_temp_c=engine_c,
                                ambient_temp_c=ambient_c))
     return solutions
 
