@@ -1,6 +1,6 @@
-timesteps: 450000
+timesteps: 200000
 failed: 0
-soc_corrected_l_per_100km: 6.959140296423754
+soc_corrected_l_per_100km: 6.847659887917555
 validation_cycles:
 - synthetic:1001
 - synthetic:1002
