@@ -4,8 +4,9 @@ against the dynamic-programming optimum.
 ``pct_of_dp`` compares each run with the DP on its own terms: the fuel the DP needs to drive the
 same cycle from the same SOC to the same final SOC, over the fuel the controller burnt, in
 percent (100: the optimum). The DP is solved to that final SOC (starting from the corrections
-its charge-sustaining solve measured in the plant), and its replay's small miss of the target is
-priced at the DP's own marginal value of SOC. A comparison of SOC-corrected figures would instead
+its charge-sustaining solve measured in the plant; for a run ending more than
+``FAR_FROM_INITIAL_SOC`` from its initial SOC, also from none, and the best replay counts), and
+its replay's small miss of the target is priced at the DP's own marginal value of SOC. A comparison of SOC-corrected figures would instead
 price the SOC difference at the SOC correction's fixed rate, which a controller that charges
 while the engine runs anyway (a cold engine held on) beats: on a short cycle that alone was worth
 3 %. ``pct_of_dp`` is None when the DP cannot end where the run did (off its SOC grid).
@@ -14,7 +15,7 @@ A row is ``charge_sustaining`` when the battery's net energy change is within 1 
 energy (SAE J1711's criterion for reporting a hybrid's fuel economy without correction); the
 SOC-corrected figures of other rows depend on the correction's rate and are flagged.
 
-A controller given as ``ALGO:PATTERN`` with a wildcard (``ppo:runs/sweep/seed*``) is every
+A controller given as ``ALGO:PATTERN`` with a wildcard (``ppo:runs/long/runs/*``) is every
 trained run that matches, one row with the mean and the spread (min, max) over them. Cycles and
 initial SOCs run in parallel processes when there are cores for them.
 """

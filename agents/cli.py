@@ -345,7 +345,7 @@ def _evaluation_note(run: Path) -> str:
             return f"  evaluation: {run / 'eval.csv'} cannot be read ({exc})"
         shown = ", ".join(map(str, points)) if len(points) <= 5 else f"{points[0]}, {points[1]}, ..., {points[-1]}"
         when = f"at {shown} steps" if points else "no evaluation written yet"
-        if 0 in points:
+        if 0 in points and (run / "pretrain.yaml").is_file():
             when += "; 0 is the policy cloned from the DP, before any RL"
         if len([p for p in points if p > 0]) <= 1 and steps < freq:
             when += f"; the run's {steps} steps are fewer than eval_freq {freq}"

@@ -164,6 +164,8 @@ def _run_folder(folder, steps: int, eval_freq: int, eval_cycles, evaluated, pret
                                                     "eval_cycles": eval_cycles, "validation_cycles": []}))
     (folder / "checkpoint").mkdir()
     (folder / "checkpoint" / "state.json").write_text(json.dumps({"num_timesteps": steps, "n_updates": 1}))
+    if pretrained:
+        (folder / "pretrain.yaml").write_text("episodes: 1\n")
     if evaluated:
         points = ([0] if pretrained else []) + list(range(eval_freq, steps, eval_freq)) + [steps]
         (folder / "eval.csv").write_text("timesteps,cycle\n" + "".join(f"{n},hwfet\n" for n in points))
@@ -175,6 +177,7 @@ def _run_folder(folder, steps: int, eval_freq: int, eval_cycles, evaluated, pret
     (60000, 50000, ["hwfet"], True, ["eval.csv", "at 50000, 60000 steps)"]),
     (300000, 50000, ["hwfet"], True, ["at 50000, 100000, ..., 300000 steps)"]),
     (128, 50000, ["hwfet"], "pretrained", ["at 0, 128 steps; 0 is the policy cloned from the DP", "fewer than eval_freq"]),
+    (0, 50000, ["hwfet"], True, ["at 0 steps;", "fewer than eval_freq"]),  # (no pretraining: step 0 is no clone)
     (128, 50000, ["hwfet"], False, ["no evaluation", "eval.csv is missing"]),
     (128, 50000, [], False, ["no evaluation", "no eval_cycles or validation_cycles"]),
 ])
@@ -185,3 +188,4 @@ def test_the_train_summary_says_what_was_evaluated(tmp_path, steps, freq, cycles
                                         pretrained=evaluated == "pretrained"))
     assert all(w in note for w in words), note
     assert ("eval.csv (" in note) == bool(evaluated)
+    assert ("cloned from the DP" in note) == (evaluated == "pretrained")
