@@ -6,8 +6,9 @@ same cycle from the same SOC to the same final SOC, over the fuel the controller
 percent (100: the optimum). The DP is solved to that final SOC (starting from the corrections
 its charge-sustaining solve measured in the plant; for a run ending more than
 ``FAR_FROM_INITIAL_SOC`` from its initial SOC, also from none, and the best replay counts), and
-its replay's small miss of the target is priced at the DP's own marginal value of SOC. A comparison of SOC-corrected figures would instead
-price the SOC difference at the SOC correction's fixed rate, which a controller that charges
+its replay's small miss of the target is priced at the DP's own marginal value of SOC. A
+comparison of SOC-corrected figures would instead price the SOC difference at the SOC
+correction's fixed rate, which a controller that charges
 while the engine runs anyway (a cold engine held on) beats: on a short cycle that alone was worth
 3 %. ``pct_of_dp`` is None when the DP cannot end where the run did (off its SOC grid).
 

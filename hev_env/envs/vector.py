@@ -420,7 +420,8 @@ class PowerSplitHEVVectorEnv(VectorEnv):
     # --- helpers for wrappers and tests ---------------------------------------------------------
     def session(self, i: int):
         """Vehicle ``i``'s :class:`~hev_env.simulation.DriveSession` (its state is the batch's row
-        ``i``; its ``k`` and trace are not kept up by the batch: read metrics from infos)."""
+        ``i``; its ``k`` and trace are not kept up by the batch: read metrics from infos, or its
+        trace-free ``fuel_metrics()``)."""
         return self._envs[i].session
 
     def close_extras(self, **kwargs):
@@ -435,10 +436,12 @@ def run_episodes(policy, cycles, *, seed: int | None = 0, **env_kwargs) -> list[
     """One episode on each of ``cycles`` (names or :class:`~hev_env.cycles.Cycle`), every one a
     vehicle of one batch: what a loop of single envs, each reset with ``seed``, gives (to the last
     bit for a policy that maps each row alone; a neural network's batched forward pass can differ
-    from its one-row pass in the last bits), at the cost of one batched step per time step. ``policy`` maps the batch's observations, shape
-    (vehicles, observation), to their actions; a vehicle whose episode has ended waits (its action
-    ignored) for the others. Returns, per cycle, the drive's :meth:`~hev_env.simulation.DriveSession.fuel_metrics`
-    with ``terminated`` and ``failure`` (the reason a vehicle failed, or None)."""
+    from its one-row pass in the last bits), at the cost of one batched step per time step.
+
+    ``policy`` maps the batch's observations, shape (vehicles, observation), to their actions; a
+    vehicle whose episode has ended waits (its action ignored) for the others. Returns, per
+    cycle, the drive's :meth:`~hev_env.simulation.DriveSession.fuel_metrics` with ``terminated``
+    and ``failure`` (the reason a vehicle failed, or None)."""
     if isinstance(cycles, (str, Cycle)) or not isinstance(cycles, (list, tuple)) or not cycles:
         raise ConfigError(f"run_episodes: cycles = {str(cycles)[:60]} is not allowed: expected a non-empty list of "
                           "cycles (names or Cycles)")
