@@ -14,7 +14,7 @@ policy_kwargs:
   log_std_init: -1.6
 normalize: true
 n_envs: 16
-total_timesteps: 500000
+total_timesteps: 1000000
 env_kwargs:
   cycle: random
   training_cycles:
@@ -54,4 +54,4 @@ validation_cycles:
 eval_freq: 50000
 checkpoint_freq: 50000
 algo: ppo
-seed: 0
+seed: 6

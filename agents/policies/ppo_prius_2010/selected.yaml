@@ -1,6 +1,6 @@
-timesteps: 200000
+timesteps: 250000
 failed: 0
-soc_corrected_l_per_100km: 3.717045646533352
+soc_corrected_l_per_100km: 3.7137100435104706
 validation_cycles:
 - synthetic:1001
 - synthetic:1002
