@@ -338,9 +338,10 @@ def _evaluation_note(run: Path) -> str:
         steps = int(params.get("total_timesteps") or 0)
     freq = int(params.get("eval_freq", 50000))
     if (run / "eval.csv").is_file():
+        from .training import evaluated_steps
+
         try:
-            with open(run / "eval.csv", newline="") as f:
-                points = sorted({int(row[0]) for row in list(csv.reader(f))[1:] if row and row[0].isdigit()})
+            points = evaluated_steps(run)
         except (OSError, UnicodeDecodeError, csv.Error) as exc:
             return f"  evaluation: {run / 'eval.csv'} cannot be read ({exc})"
         shown = ", ".join(map(str, points)) if len(points) <= 5 else f"{points[0]}, {points[1]}, ..., {points[-1]}"

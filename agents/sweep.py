@@ -307,7 +307,7 @@ def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
     restored trial continues its run from the run's last checkpoint."""
     from ray import tune
 
-    from .training import train
+    from .training import evaluated_steps, train
 
     os.chdir(cwd)  # Tune starts trials in a folder of its own: relative paths are the user's
     threads = int(max(1, sweep.cpus_per_trial))
@@ -325,8 +325,7 @@ def _trial(config: dict, sweep: Sweep, out: str, cwd: str) -> None:
         best[0] = min(best[0], score(failed, l_per_100km))  # the selected policy's, as the tables rank
         # ASHA's clock: the run's validations so far, from its eval.csv (a resumed trial's Tune
         # iterations start again at 1)
-        with open(run / "eval.csv") as f:
-            validations = len({line.split(",", 1)[0] for line in f.readlines()[1:]})
+        validations = len(evaluated_steps(run))
         tune.report({"score": best[0], "validation_failed": failed, "validation_l_per_100km": l_per_100km,
                      "timesteps": timesteps, "seed": seed, "validations": validations})
 

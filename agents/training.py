@@ -231,6 +231,12 @@ def evaluate(model, normalizer, cycles, env_kwargs=None) -> dict:
             for cycle, m in zip(cycles, drives)}
 
 
+def evaluated_steps(run: Path) -> list[int]:
+    """The steps at which a run's ``eval.csv`` (its first column) has evaluations, in order."""
+    with open(Path(run) / "eval.csv", newline="") as f:
+        return sorted({int(row[0]) for row in list(csv.reader(f))[1:] if row and row[0].isdigit()})
+
+
 def _check_cycles(params: dict) -> tuple[list, list]:
     """(eval_cycles, validation_cycles) of a run, refused if they overlap."""
     eval_cycles = list(params.get("eval_cycles", []))

@@ -217,15 +217,19 @@ class PowerSplitHEVVectorEnv(VectorEnv):
                               f"({n},) with at least one True")
         elif not self._started:
             raise ConfigError("options['reset_mask'] needs every vehicle reset once first: call reset() without it")
+        return self._reset_vehicles(mask, seeds, [options] * n)
+
+    def _reset_vehicles(self, mask, seeds, options) -> tuple[np.ndarray, dict]:
+        """Reset the vehicles of ``mask``, vehicle ``i`` with ``seeds[i]`` and ``options[i]``."""
         infos: dict = {}
         done = []
         try:
             for i in np.flatnonzero(mask):
-                _, info = self._reset_vehicle(i, seeds[i], options)
+                _, info = self._reset_vehicle(i, seeds[i], options[i])
                 infos = self._add_info(infos, info, i)
                 done.append(i)
         finally:  # a reset refused part way: the vehicles already reset drive their new episodes
-            if self._started or len(done) == n:
+            if self._started or len(done) == self.num_envs:
                 self._publish(done)
                 self._started = True
         return self._obs.copy(), infos
@@ -450,12 +454,8 @@ def run_episodes(policy, cycles, *, seed: int | None = 0, **env_kwargs) -> list[
     seed = _seeds(seed, 1)[0]  # (checked; every cycle is driven from this one seed, as a single env would be)
     n = len(cycles)
     env = PowerSplitHEVVectorEnv(n, autoreset_mode=AutoresetMode.DISABLED, **{**env_kwargs, "cycle": cycles[0]})
-    try:
-        for i, cycle in enumerate(cycles):  # (reset() gives every vehicle the same options)
-            env._reset_vehicle(i, seed, {"cycle": cycle})
-        env._publish(range(n))
-        env._started = True
-        obs = env._obs.copy()
+    try:  # (reset() gives every vehicle the same options: here each its own cycle)
+        obs, _ = env._reset_vehicles(np.ones(n, dtype=bool), [seed] * n, [{"cycle": c} for c in cycles])
         waiting = np.zeros(n, dtype=bool)
         results: list = [None] * n
         while not waiting.all():
