@@ -406,8 +406,10 @@ def _train_rllib(args, out: Path, command: str, env_overrides: dict) -> int:
 
 
 def cmd_export_policy(args) -> int:
+    from hev_env.params import DEFAULT_VEHICLE
+
     from .learned import TrustedSB3Controller
-    from .policy import export_policy
+    from .policy import export_policy, with_whole_law
 
     if not args.trust_policy:
         raise UsageError("export-policy unpickles the stable-baselines3 files it converts, which can run code: "
@@ -415,10 +417,13 @@ def cmd_export_policy(args) -> int:
     controller = TrustedSB3Controller(args.folder, args.algo)
     sb3_policy = controller.policy
     out = Path(args.out or args.folder)
+    env_kwargs = {"action_mode": controller._mode, "action_min_power_w": controller._min_power_w,
+                  **({} if controller._law is None else {"equivalence_law": controller._law})}
+    env_kwargs = with_whole_law(env_kwargs, args.vehicle or DEFAULT_VEHICLE)
     try:
         export_policy(sb3_policy.model, args.algo, out, sb3_policy.normalizer,
                       {"vehicle": args.vehicle, "control_dt_s": args.control_dt, "converted_from": str(args.folder),
-                       "env_kwargs": {"action_mode": controller._mode, "action_min_power_w": controller._min_power_w}})
+                       "env_kwargs": env_kwargs})
     except OSError as exc:
         raise UsageError(f"{out}: cannot write: {exc.strerror or exc}") from None
     print(f"wrote {out / 'policy.json'} and {out / 'weights.npz'}; use it as --controller {args.algo}:{out}")

@@ -12,7 +12,7 @@ the state the car is in, in the run's action design:
   over the SOC (Pontryagin's costate, ``DPSolution.equivalence_factor``), over the design's range;
   ``equivalence_factor_soc``: a base factor and SOC reference that give that factor at the car's
   SOC (the base factor at the middle of its range, the reference making up the rest within its
-  range).
+  range); ``equivalence_residual``: that factor less the one ECMS's law gives at this step.
 
 The action executed is the label plus Gaussian noise (``noise_std``, on the first action number):
 the car then visits states a little off the optimal path, and the labels there say how the
@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from hev_env.control.accounting import litres_per_100km
-from hev_env.envs.actions import EQUIVALENCE_RANGE, EQUIVALENCE_SOC_GAIN, SOC_REFERENCE_RANGE
+from hev_env.envs.actions import EQUIVALENCE_RANGE, EQUIVALENCE_SOC_GAIN, RESIDUAL_RANGE, SOC_REFERENCE_RANGE
 from hev_env.errors import ConfigError
 
 from .dp import DynamicProgramming
@@ -75,6 +75,9 @@ def _label(env, dp: DynamicProgramming, inputs) -> np.ndarray:
         s = high if inputs.soc < solution.soc_initial else low
     if env.actions.mode == "equivalence_factor":
         return np.array([np.clip(2.0 * (s - low) / (high - low) - 1.0, -1.0, 1.0)], dtype=np.float32)
+    if env.actions.mode == "equivalence_residual":  # the change to the law's factor of this step
+        base = env._chooser.law.peek(inputs.speed_mps, inputs.soc)
+        return np.array([np.clip((s - base) / RESIDUAL_RANGE, -1.0, 1.0)], dtype=np.float32)
     # equivalence_factor_soc: the base factor at the middle of its range where the reference can
     # make up the rest (s = s0 + G (reference - soc)), the reference at its bound and s0 the rest beyond
     ref_low, ref_high = SOC_REFERENCE_RANGE

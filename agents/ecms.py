@@ -1,7 +1,8 @@
 """Equivalent consumption minimisation strategy (ECMS) with an adaptive equivalence factor and
 start/stop hysteresis.
 
-Each control step it sets the equivalence factor
+Each control step it sets the equivalence factor by the adaptive law of
+``hev_env.control.equivalence_law``
 
     s = s0 + soc_gain * (target - soc) + soc_integral_gain * integral of (target - soc) dt
 
@@ -11,20 +12,21 @@ the environment's ``equivalence_factor`` action design uses too). The SOC feedba
 plus a slow, bounded integral that adapts s0 to the cycle) makes it charge-sustaining. The target
 is lowered at speed by the share of the kinetic energy braking will return; what braking returns
 varies (0.3-0.6 of it on the built-in cycles' last stops), and a cycle may end after any stop, so
-the feedback is stiff enough to end every training cycle within 0.015 of its initial SOC: a weaker
-one saves 0.3-0.5 % of fuel and ends long cycles up to 0.06 off (``ecms.yaml``,
+the feedback is stiff enough to end each of its twenty training cycles (mixed and urban random
+ones) within 0.015 of its initial SOC. A weaker one saves up to 0.5 % of fuel and ends some cycles
+0.02-0.06 off; city driving needs a higher s0 than highway driving (``ecms.yaml``,
 ``scripts/tune_ecms.py``).
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Mapping
 
-import numpy as np
-
-from hev_env.control import SocTarget, SupervisoryCommand, SupervisoryController, SupervisoryInput
+from hev_env.control import SupervisoryCommand, SupervisoryController, SupervisoryInput
+from hev_env.control.equivalence_law import AdaptiveEquivalence, EquivalenceLaw
 from hev_env.control.equivalent_fuel import EquivalentFuelChooser
 from hev_env.schema import non_negative, number, positive
 
@@ -52,6 +54,11 @@ def load_ecms_config(source: str | Path | Mapping | None = None, overrides: Mapp
     return load_agent_config(EcmsConfig, "ecms.yaml", source, overrides, vehicle)
 
 
+def law_of(config: EcmsConfig) -> EquivalenceLaw:
+    """The adaptive law's terms of an ECMS configuration."""
+    return EquivalenceLaw(**{f.name: getattr(config, f.name) for f in dataclasses.fields(EquivalenceLaw)})
+
+
 class ECMS(Configured, SupervisoryController):
     name = "ecms"
     config_class, shipped = EcmsConfig, "ecms.yaml"
@@ -62,19 +69,13 @@ class ECMS(Configured, SupervisoryController):
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
         self.configure_for(vehicle)
         c = self.config
-        self.dt = control_dt_s
         self.chooser = EquivalentFuelChooser(vehicle, control_dt_s, c.power_levels, c.candidate_min_power_w,
                                              c.start_penalty_g, c.stop_penalty_g)
-        self._soc_target = SocTarget.for_vehicle(vehicle, c.soc_target, c.regen_reserve)
-        self._integral = 0.0  # the integral term of s
+        self.law = AdaptiveEquivalence(vehicle, law_of(c), control_dt_s)
 
     def equivalence(self, s: SupervisoryInput) -> float:
         """The equivalence factor s for this step (advances the integral term)."""
-        c = self.config
-        error = self._soc_target(s.speed_mps) - s.soc
-        lim = c.soc_integral_limit
-        self._integral = float(np.clip(self._integral + c.soc_integral_gain * error * self.dt, -lim, lim))
-        return max(c.equivalence_factor + c.soc_gain * error + self._integral, 0.0)
+        return self.law(s.speed_mps, s.soc)
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         return self.chooser.choose(s, self.equivalence(s))

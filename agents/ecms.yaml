@@ -1,19 +1,19 @@
-# Equivalent consumption minimisation strategy (agents/ecms.py). EST values, tuned on ten random
-# cycles (synthetic:100 .. synthetic:109, cold starts) for the least SOC-corrected fuel that ends
-# every one within 0.015 of its initial SOC (python scripts/tune_ecms.py [--vehicle prius_2010]
-# reproduces the search); checked on the built-in cycles and synthetic:1 .. 6 (README).
-equivalence_factor: 2.65     # EST s0: J of fuel per J of battery chemical energy (the DP's costate at SOC 0.6 on ftp75: about 2.8)
-soc_gain: 20.0               # EST s += soc_gain (target - soc): proportional SOC feedback (weaker ends long cycles off target)
+# Equivalent consumption minimisation strategy (agents/ecms.py). EST values, tuned on twenty random
+# cycles (synthetic:100 .. 109, mostly highway, and urban:100 .. 109, city driving; cold starts) for
+# the least SOC-corrected fuel that ends every one within 0.015 of its initial SOC (python
+# scripts/tune_ecms.py [--vehicle prius_2010] reproduces the search); checked on the built-in cycles
+# and on 22 other random ones, synthetic:1 .. 6 and 1001 .. 1006, urban:1 .. 6 and 1001 .. 1004 (README).
+# The first tuning, on the mixed cycles alone (2.65, 20, reserve 0.5), ended 6 of those 22 beyond 0.02.
+equivalence_factor: 2.95     # EST s0: J of fuel per J of battery chemical energy (the DP's costate at SOC 0.6 on ftp75: about 2.8)
+soc_gain: 28.0               # EST s += soc_gain (target - soc): proportional SOC feedback (weaker ends long cycles off target)
 soc_integral_gain: 0.003     # EST s += soc_integral_gain * integral (target - soc) dt [1/s]: adapts s0 to the cycle
 soc_integral_limit: 0.5      # EST bound on the integral term of s (anti-windup)
 soc_target: 0.60
-regen_reserve: 0.5           # EST lower the SOC target at speed by this share of the kinetic energy (braking returns 0.3-0.6 of it)
+regen_reserve: 0.6           # EST lower the SOC target at speed by this share of the kinetic energy (braking returns 0.3-0.6 of it)
 power_levels: 24             # engine power candidates between the minimum and the engine's peak (the DP: 48)
 candidate_min_power_w: 4000  # smallest engine power candidate (as the DP's)
 start_penalty_g: 0.1         # EST start once engine-on's accumulated cost advantage reaches this fuel equivalent
 stop_penalty_g: 0.2          # EST stop once engine-off's accumulated advantage reaches this (braking: stop at once)
 vehicles:                    # per-vehicle entries, applied over the ones above
   prius_2010:
-    equivalence_factor: 2.75 # EST: tuned as above for this vehicle
-    soc_gain: 28.0           # EST: its 4.7 MJ battery (the Escape's: 6.5 MJ) moves more SOC for the same power
-    regen_reserve: 0.6
+    equivalence_factor: 2.75 # EST: tuned as above for this vehicle (the first tuning's, still the best within the band)

@@ -97,6 +97,7 @@ class LearnedController(SupervisoryController):
         env_kwargs = self.policy.meta.get("env_kwargs") or {}
         self._min_power_w = float(env_kwargs.get("action_min_power_w", 0.0))
         self._mode = str(env_kwargs.get("action_mode", "engine_power"))  # the action design it was trained with
+        self._law = env_kwargs.get("equivalence_law")  # equivalence_residual's base (training records it)
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
         from gymnasium import spaces
@@ -116,16 +117,24 @@ class LearnedController(SupervisoryController):
         self._actions = _action_map(vehicle, gym_space, self._min_power_w, getattr(self, "_mode", "engine_power"))
         self._chooser = None
         if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
-            from hev_env.control.equivalent_fuel import EquivalentFuelChooser
+            from hev_env.control.equivalence_law import shipped_law
+            from hev_env.envs.actions import FactorChooser
 
-            self._chooser = EquivalentFuelChooser(vehicle, control_dt_s)
+            law = None
+            if self._mode == "equivalence_residual":
+                recorded = getattr(self, "_law", None)
+                if recorded is None:  # (every hev train, rllib and export-policy run records it)
+                    warnings.warn(f"{self.name}: the policy records no equivalence_law; it drives by the shipped "
+                                  f"ECMS law of {vehicle.name}, which may not be the one it was trained on", stacklevel=2)
+                law = shipped_law(vehicle.name, recorded)
+            self._chooser = FactorChooser(self._actions, vehicle, control_dt_s, law)
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         from hev_env.envs.observation import from_inputs
 
         action = self.policy.act(from_inputs(s, self._cycle)[self._inputs])
         if self._chooser is not None:
-            return self._chooser.choose(s, self._actions.equivalence(action, s.soc))
+            return self._chooser.choose(s, action)
         return SupervisoryCommand(*self._actions.command(action, s.demand_power_w))
 
 
@@ -151,7 +160,7 @@ class TrustedSB3Controller(LearnedController):
                       stacklevel=2)
         self.policy = _TrustedSB3Policy(model_path, algo)
         self.name = f"{algo}:{path}"
-        self._min_power_w, self._mode = self.policy.min_power_w, self.policy.mode
+        self._min_power_w, self._mode, self._law = self.policy.min_power_w, self.policy.mode, self.policy.law
 
 
 class _TrustedSB3Policy:
@@ -181,6 +190,7 @@ class _TrustedSB3Policy:
         env_kwargs = config.get("env_kwargs", {}) or {}
         self.min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
         self.mode = str(env_kwargs.get("action_mode", "engine_power"))
+        self.law = env_kwargs.get("equivalence_law")
         norm_path = model_path.parent / "vecnormalize.pkl"
         self.normalizer = None
         if norm_path.exists():

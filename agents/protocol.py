@@ -9,9 +9,9 @@ not all at rest. A
 validation cycle that overlaps a training cycle is refused (the selection would score training
 data); a test cycle that does is reported as not held out, with the reason.
 
-Random training cycles (``synthetic``) are drawn afresh from the run's random stream each episode;
-a validation or test cycle ``synthetic:SEED`` is the generator's draw from its own seed, which the
-stream practically never reproduces (its state is 128 bits).
+Random training cycles (``synthetic``, ``urban``) are drawn afresh from the run's random stream
+each episode; a validation or test cycle ``synthetic:SEED`` (``urban:SEED``) is the generator's
+draw from its own seed, which the stream practically never reproduces (its state is 128 bits).
 """
 
 from __future__ import annotations
@@ -21,9 +21,10 @@ from functools import lru_cache
 import numpy as np
 
 import hev_env
+from hev_env.cycles.synthetic import STYLES
 from hev_env.errors import ConfigError
 
-SYNTHETIC = "synthetic"
+FRESH = tuple(STYLES)  # training-cycle entries drawn afresh each episode: "synthetic", "urban"
 SEGMENT_S = 120  # seconds of a trace (at 1 Hz, not all at rest) that, found in another, make two cycles overlap
 STRIDE_S = 10  # the pieces looked for start every this many seconds: any shared stretch of 130 s is found
 MATCH_MPS = 0.05  # speeds equal within this
@@ -66,8 +67,8 @@ def _runs_inside(small: np.ndarray, big: np.ndarray) -> bool:
 @lru_cache(maxsize=256)
 def overlap(a: str, b: str) -> bool:
     """Cycles ``a`` and ``b`` (names or files) share a stretch of ``SEGMENT_S + STRIDE_S`` (130 s)
-    of driving (fresh random ``synthetic`` draws overlap nothing)."""
-    if SYNTHETIC in (a, b):
+    of driving (fresh random draws, ``synthetic`` or ``urban``, overlap nothing)."""
+    if a in FRESH or b in FRESH:
         return False
     if a == b:
         return True
@@ -94,8 +95,8 @@ def protocol(params: dict) -> dict:
         if seen:
             held_out[t]["why_not"] = f"its trace overlaps the training cycle(s) {', '.join(seen)}"
     return {"training_cycles": training,
-            "training_note": ("'synthetic': a fresh random cycle each episode, drawn from the run's random stream"
-                              if SYNTHETIC in training else ""),
+            "training_note": "; ".join(f"{name!r}: a fresh random cycle each episode, drawn from the run's random stream"
+                                       for name in FRESH if name in training),
             "validation_cycles": validation, "test_cycles": test, "test_held_out": held_out}
 
 

@@ -30,7 +30,7 @@ from hev_env.errors import ConfigError
 from hev_env.files import write_text_atomic
 
 from .distributed import connect
-from .policy import TRAINING_ONLY_ENV_KWARGS, export_layers
+from .policy import TRAINING_ONLY_ENV_KWARGS, export_layers, with_whole_law
 
 ENV_ID = "hev_env:hev_env/PowerSplitHEV-v0"
 DEFAULTS = {"rollout_fragment_length": 64, "minibatch_size": 256, "num_epochs": 4, "lr": 3e-4, "gamma": 0.99}
@@ -88,6 +88,7 @@ def train_rllib(out: str | Path, timesteps: int = 100_000, env_runners: int = 1,
     probe = PowerSplitHEVEnv(**env_kwargs)  # a bad vehicle or cycle: one line, before Ray starts
     if not probe.actions.continuous:
         raise ConfigError("rllib-ppo trains on the continuous actions only (its export writes a Box policy)")
+    env_kwargs = with_whole_law(env_kwargs, probe.vehicle.name)  # (equivalence_residual: trains on and records its law)
     out.mkdir(parents=True, exist_ok=True)
     params = {"algo": "rllib-ppo", "seed": seed, "total_timesteps": timesteps, "env_runners": env_runners,
               "n_envs": vehicles, "env_kwargs": env_kwargs, **DEFAULTS}

@@ -58,7 +58,7 @@ from hev_env.files import write_atomic, write_text_atomic
 from hev_env.yaml_files import load_yaml, read_yaml_file
 
 from .learned import ALGOS
-from .policy import TRAINING_ONLY_ENV_KWARGS, export_policy
+from .policy import TRAINING_ONLY_ENV_KWARGS, export_policy, with_whole_law
 from .pretrain import DEFAULTS as PRETRAIN_DEFAULTS, settings as pretrain_settings
 from .protocol import not_held_out, protocol
 
@@ -515,6 +515,10 @@ def _run_params(algo, out: Path, config, overrides: dict, seed, resume: bool) ->
     params["algo"], params["seed"] = algo, seed
     _check_cycles(params)
     check_environment(params)
+    kwargs = params.get("env_kwargs") or {}
+    if kwargs.get("action_mode") == "equivalence_residual":  # its law, whole, in config.yaml (checked above)
+        vehicle = hev_env.load_vehicle(kwargs.get("vehicle", hev_env.DEFAULT_VEHICLE), kwargs.get("overrides"))
+        params["env_kwargs"] = with_whole_law(kwargs, vehicle.name)
     record = protocol(params)
     write_text_atomic(out / "config.yaml", yaml.safe_dump(params, sort_keys=False))
     write_text_atomic(out / "protocol.yaml", yaml.safe_dump(record, sort_keys=False))

@@ -1,12 +1,22 @@
-"""The search behind agents/ecms.yaml: ECMS's equivalence factor, SOC feedback and regeneration
-reserve on training cycles, ranked by SOC-corrected fuel among the settings that end every
-training cycle within ``--soc-band`` of its initial SOC.
+"""The search behind agents/ecms.yaml: ECMS's equivalence factor, SOC feedback (proportional and
+integral) and regeneration reserve on training cycles, ranked by SOC-corrected fuel among the
+settings that end every training cycle within ``--soc-band`` of its initial SOC.
 
-    python scripts/tune_ecms.py [--vehicle escape_hybrid_2005] [--cycles synthetic:100..109]
-        [--equivalence-factor 2.65,2.75,2.85,2.95] [--soc-gain 14,20,28] [--regen-reserve 0.4,0.5,0.6]
+    python scripts/tune_ecms.py [--vehicle escape_hybrid_2005] [--cycles synthetic:100..109,urban:100..109]
+        [--equivalence-factor 2.65,2.8,2.95] [--soc-gain 20,28] [--soc-integral-gain 0.003,0.03,0.1]
+        [--regen-reserve 0.5,0.6,0.7]
 
-The training cycles are random ones (``synthetic:SEED``) that no benchmark uses; check the
-winner on the built-in cycles and other seeds with ``hev benchmark --controllers ecms:FILE``.
+The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
+driving) that no benchmark or validation uses; check the winner on the built-in cycles and other
+seeds with ``hev benchmark --controllers ecms:FILE``, or with ``--cycles`` here on other seeds
+(the shipped settings were checked on synthetic:1..6, the benchmark's random cycles, and on
+synthetic:1001..1006 and urban:1001..1004, the learned policies' validation cycles: those checks
+decided only whether to adopt the tuning's winner over the first tuning's settings).
+
+The shipped settings: the Escape's from the default grid, refined with ``--equivalence-factor
+2.95,3.1,3.25 --soc-gain 24,28,34 --soc-integral-gain 0.003,0.03 --regen-reserve 0.55,0.6,0.65``
+(the same winner); the Prius's with ``--vehicle prius_2010 --equivalence-factor 2.75,2.95,3.1
+--soc-gain 28,34,40 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7``.
 """
 
 from __future__ import annotations
@@ -22,15 +32,20 @@ import hev_env
 
 from hev_agents.ecms import ECMS, load_ecms_config
 
-KEYS = ("equivalence_factor", "soc_gain", "regen_reserve")
+KEYS = ("equivalence_factor", "soc_gain", "soc_integral_gain", "regen_reserve")
 
 
 def _cycles(text: str) -> list[str]:
-    """synthetic:100..109 or a comma-separated list."""
-    if text.startswith("synthetic:") and ".." in text:
-        first, last = text.removeprefix("synthetic:").split("..")
-        return [f"synthetic:{seed}" for seed in range(int(first), int(last) + 1)]
-    return text.split(",")
+    """A comma-separated list of cycles, each a name or a range of seeds (synthetic:100..109)."""
+    out = []
+    for item in text.split(","):
+        style, _, seeds = item.partition(":")
+        if ".." in seeds:
+            first, last = seeds.split("..")
+            out += [f"{style}:{seed}" for seed in range(int(first), int(last) + 1)]
+        else:
+            out.append(item)
+    return out
 
 
 def _floats(text: str) -> list[float]:
@@ -50,16 +65,18 @@ def _run(job) -> tuple[dict, list[tuple[float, float, float]]]:
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
-    parser.add_argument("--cycles", default="synthetic:100..109")
-    parser.add_argument("--equivalence-factor", default="2.65,2.75,2.85,2.95")
-    parser.add_argument("--soc-gain", default="14,20,28")
-    parser.add_argument("--regen-reserve", default="0.4,0.5,0.6")
+    parser.add_argument("--cycles", default="synthetic:100..109,urban:100..109")
+    parser.add_argument("--equivalence-factor", default="2.65,2.8,2.95")
+    parser.add_argument("--soc-gain", default="20,28")
+    parser.add_argument("--soc-integral-gain", default="0.003,0.03,0.1")
+    parser.add_argument("--regen-reserve", default="0.5,0.6,0.7")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
     cycles = _cycles(args.cycles)
     grid = [dict(zip(KEYS, values)) for values in itertools.product(
-        _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.regen_reserve))]
+        _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),
+        _floats(args.regen_reserve))]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_run, [(args.vehicle, cycles, g) for g in grid]))
     fuel = np.array([[r[0] for r in out] for _, out in results])

@@ -95,9 +95,35 @@ def test_a_random_cycle_is_named_by_its_seed():
     a, b = load_cycle("synthetic:7"), load_cycle("synthetic:7")
     assert a.name == "synthetic_7" and np.array_equal(a.speed_mps, b.speed_mps)
     assert not np.array_equal(a.speed_mps[:600], load_cycle("synthetic:8").speed_mps[:600])
-    for bad in ("synthetic:x", "synthetic:", "synthetic:-1"):
+    for bad in ("synthetic:x", "synthetic:", "synthetic:-1", "urban:x"):
         with pytest.raises(ConfigError, match="whole number"):
             load_cycle(bad)
+    urban = load_cycle("urban:7")
+    assert urban.name == "urban_7" and not np.array_equal(urban.speed_mps[:600], a.speed_mps[:600])
+
+
+def _character(c) -> tuple[float, float, float]:
+    """(mean speed [km/h], stops per km, share of the time at rest) of a 1 Hz cycle."""
+    v = c.speed_mps
+    km = v.sum() / 1000.0
+    return v.mean() * 3.6, np.sum((v[1:] < 0.1) & (v[:-1] >= 0.1)) / km, float(np.mean(v < 0.1))
+
+
+def test_urban_random_cycles_have_the_city_schedules_character():
+    """Over 20 draws each, urban cycles are slow and stop-dense like the UDDS (31.5 km/h, 1.4
+    stops/km, 19 % at rest), the mixed ones fast and sparse (mostly highway)."""
+    from hev_env.cycles.synthetic import URBAN, synthetic_cycle
+
+    udds = _character(load_cycle("udds"))
+    assert udds == pytest.approx((31.5, 1.42, 0.19), abs=0.01)
+    urban = np.array([_character(synthetic_cycle(np.random.default_rng(seed), style=URBAN)) for seed in range(20)])
+    mixed = np.array([_character(synthetic_cycle(np.random.default_rng(seed))) for seed in range(20)])
+    assert 20.0 < urban[:, 0].mean() < 35.0 and 1.0 < urban[:, 1].mean() < 2.0 and 0.15 < urban[:, 2].mean() < 0.3
+    assert mixed[:, 0].mean() > 50.0 and mixed[:, 1].mean() < 0.4 and mixed[:, 2].mean() < 0.1
+    for seed in range(5):
+        c = synthetic_cycle(np.random.default_rng(seed), style=URBAN)
+        v, accel = c.speed_mps, np.diff(c.speed_mps)
+        assert v[0] == 0.0 and v[-1] == 0.0 and v.max() <= 25.0 + 3.0 and np.all(np.abs(accel) <= 1.5 + 1.2)
 
 
 def test_random_training_cycles_are_reproducible_and_mix_city_and_highway():
@@ -117,3 +143,12 @@ def test_random_training_cycles_are_reproducible_and_mix_city_and_highway():
         highway_share.append(np.mean(v > 20.0))
         assert np.mean((v > 0.5) & (v < 20.0)) > 0.1  # every draw has city driving
     assert min(highway_share) < 0.4 and max(highway_share) > 0.6  # city-heavy and highway-heavy draws
+
+
+def test_the_mixed_random_cycles_are_the_draws_they_always_were():
+    """The mixed style's draws are fixed: README figures and trained policies' validation cycles
+    (synthetic:1001 ...) name them by seed."""
+    import hashlib
+
+    digest = hashlib.sha256(load_cycle("synthetic:7").speed_mps.tobytes()).hexdigest()[:16]
+    assert digest == "ccfb50f190338448"

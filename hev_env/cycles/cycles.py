@@ -20,7 +20,9 @@ Built in:
   that falls at 3 m/s^2 to rest; from a warm engine, as a performance test is run.
 
 ``synthetic:SEED`` (e.g. ``synthetic:7``): one random cycle of city and highway trips from
-``hev_env.cycles.synthetic``, the same for the same seed (training environments draw fresh ones).
+``hev_env.cycles.synthetic``, the same for the same seed (training environments draw fresh ones);
+``urban:SEED``: one of urban trips only (short, slow, stop-dense: the character of the city
+schedules, which the mixed trips lack).
 
 User files: CSV or Parquet with the columns ``time_s``, ``speed_mps`` and optionally ``grade``
 (rise over run). Loading checks that time starts at 0 and increases, that speed is finite and
@@ -40,7 +42,7 @@ from ..errors import ConfigError, did_you_mean
 from ..units import MPS_PER_MPH
 from ..table_files import read_table
 from .cycle import Cycle, cycle_from_frame
-from .synthetic import synthetic_cycle
+from .synthetic import STYLES, synthetic_cycle
 
 
 def _read_data(name: str) -> pd.DataFrame:
@@ -146,13 +148,13 @@ def load_cycle(name_or_path: str | Path | Cycle) -> Cycle:
     text = str(name_or_path)
     if text in BUILT_IN:
         return BUILT_IN[text]()
-    if text.startswith("synthetic:"):  # a random training cycle, fixed by its seed
-        seed = text.split(":", 1)[1]
+    style, colon, seed = text.partition(":")
+    if style in STYLES and colon:  # a random training cycle, fixed by its seed
         if not seed.isdigit():
-            raise ConfigError(f"cycle {text!r}: the seed after 'synthetic:' must be a whole number >= 0, e.g. synthetic:7")
-        return synthetic_cycle(np.random.default_rng(int(seed)), name=f"synthetic_{int(seed)}")
+            raise ConfigError(f"cycle {text!r}: the seed after '{style}:' must be a whole number >= 0, e.g. {style}:7")
+        return synthetic_cycle(np.random.default_rng(int(seed)), name=f"{style}_{int(seed)}", style=STYLES[style])
     path = Path(text)
     if path.suffix.lower() in (".csv", ".parquet", ".pq"):
         table = read_table(path, "cycle")
         return cycle_from_frame(path.stem, table.frame, f"user cycle from {path.name}", text, table.lines)
-    raise ConfigError(f"unknown cycle {text!r}{did_you_mean(text, BUILT_IN)} (built-in: {', '.join(BUILT_IN)}; synthetic:SEED; or a .csv/.parquet file)")
+    raise ConfigError(f"unknown cycle {text!r}{did_you_mean(text, BUILT_IN)} (built-in: {', '.join(BUILT_IN)}; synthetic:SEED, urban:SEED; or a .csv/.parquet file)")

@@ -1,6 +1,6 @@
 """The environment's action: from the agent's numbers to a supervisory command, in one place.
 
-Four designs (the environment's ``action_mode``) and, for the first, two spaces (its
+Five designs (the environment's ``action_mode``) and, for the first, two spaces (its
 ``continuous`` argument, as Gymnasium's CarRacing):
 
 * ``engine_power`` (the default): the engine power request itself, continuous or discrete (below);
@@ -18,9 +18,14 @@ Four designs (the environment's ``action_mode``) and, for the first, two spaces 
 * ``equivalence_factor_soc``, ``Box(-1, 1, (2,))``: the same with ECMS's SOC feedback, the agent
   setting both of its settings: ``a0`` the base factor ``s0`` (as ``a0`` above) and ``a1`` the SOC
   reference (0.4 at -1 to 0.8 at +1); the factor is ``max(s0 + 20 (reference - soc), 0)``, the
-  proportional gain of the Escape's shipped ECMS (``agents/ecms.yaml``; the Prius's is 28), so that
+  proportional gain of the Escape's shipped ECMS when the design was made (``agents/ecms.yaml``; now 28), so that
   a constant action is ECMS's proportional SOC feedback and the agent adapts its two settings to
   the driving.
+* ``equivalence_residual``, ``Box(-1, 1, (1,))``: the agent changes the factor of the shipped
+  ECMS's own adaptive law (``hev_env.control.equivalence_law``, SOC feedback and integral
+  included) by ``0.5 a0`` (-0.5 to +0.5), and the point is chosen as above: residual RL on top of
+  ECMS. ``a0 = 0`` is the shipped ECMS itself, so a policy starts from ECMS's behaviour and
+  learns what to change. The environment's ``equivalence_law`` overrides the law's terms.
 
 The spaces of ``engine_power``:
 
@@ -51,12 +56,14 @@ from ..control import CandidateSet, SupervisoryCommand
 from ..errors import ConfigError
 
 
-ACTION_MODES = ("engine_power", "torque_split", "equivalence_factor", "equivalence_factor_soc")
-CHOOSER_MODES = ("equivalence_factor", "equivalence_factor_soc")  # the agent sets a factor, the chooser the point
+ACTION_MODES = ("engine_power", "torque_split", "equivalence_factor", "equivalence_factor_soc", "equivalence_residual")
+CHOOSER_MODES = ("equivalence_factor", "equivalence_factor_soc", "equivalence_residual")  # the agent sets a factor, the chooser the point
+ONE_NUMBER_MODES = ("equivalence_factor", "equivalence_residual")
 MAX_SHARE = 2.0  # torque_split: the engine path may give up to twice the wheels' demand (the rest charges)
 EQUIVALENCE_RANGE = (1.0, 5.0)  # equivalence_factor: s for a0 = -1 and +1 (ECMS's runs between about 1.5 and 4)
 SOC_REFERENCE_RANGE = (0.4, 0.8)  # equivalence_factor_soc: the SOC reference for a1 = -1 and +1
-EQUIVALENCE_SOC_GAIN = 20.0  # equivalence_factor_soc: ds / d(reference - soc), the Escape ECMS's soc_gain (EST, tuned)
+EQUIVALENCE_SOC_GAIN = 20.0  # equivalence_factor_soc: ds / d(reference - soc), the Escape ECMS's first soc_gain (EST; kept: trained policies use it)
+RESIDUAL_RANGE = 0.5  # equivalence_residual: the change of ECMS's factor at a0 = +-1 (its factor: 2.2-3.2 on ftp75, 5th-95th percentile)
 
 
 class ActionMap:
@@ -81,7 +88,7 @@ class ActionMap:
             raise ConfigError(f"action_min_power_w = {min_power_w!r} is not allowed: expected 0 <= it < the engine's "
                               f"peak power {self.max_power_w:.0f} W")
         if self.continuous:
-            self.space = spaces.Box(-1.0, 1.0, shape=(1 if mode == "equivalence_factor" else 2,), dtype=np.float32)
+            self.space = spaces.Box(-1.0, 1.0, shape=(1 if mode in ONE_NUMBER_MODES else 2,), dtype=np.float32)
             return
         candidates = CandidateSet.build(self.max_power_w, has_gen_brake, int(power_levels))
         self.power_w, self.gen_brake = candidates.power_w, candidates.parallel
@@ -109,15 +116,18 @@ class ActionMap:
     def _expected(self) -> str:
         if not self.continuous:
             return f"an integer 0 to {self.power_w.size - 1}"
-        return "1 finite number in [-1, 1]" if self.mode == "equivalence_factor" else "2 finite numbers in [-1, 1]"
+        return "1 finite number in [-1, 1]" if self.mode in ONE_NUMBER_MODES else "2 finite numbers in [-1, 1]"
 
     def equivalence(self, action, soc: float) -> float:
         """The chooser designs: the factor ``s`` of an action at ``soc`` (``EQUIVALENCE_RANGE``
-        over a0 in [-1, 1]; with equivalence_factor_soc, and the SOC feedback to a1's reference)."""
+        over a0 in [-1, 1]; with equivalence_factor_soc, and the SOC feedback to a1's reference;
+        for equivalence_residual the change to the law's factor, which :class:`FactorChooser` adds)."""
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         ok = a.shape == self.space.shape and bool(np.isfinite(a).all())
         if not ok:
             raise ConfigError(f"action = {action!r} is not allowed: expected {self._expected()}")
+        if self.mode == "equivalence_residual":
+            return RESIDUAL_RANGE * min(max(float(a[0]), -1.0), 1.0)
         low, high = EQUIVALENCE_RANGE
         s0 = low + (min(max(float(a[0]), -1.0), 1.0) + 1.0) * 0.5 * (high - low)
         if self.mode == "equivalence_factor":
@@ -188,7 +198,8 @@ class ActionMap:
         """The action nearest to a supervisory command (an array, or an index when discrete;
         ``demand_power_w`` the reference of torque_split)."""
         if self.chooses:
-            raise ConfigError(f"action_mode {self.mode}: an action is an equivalence factor, not a command")
+            what = "a change to ECMS's equivalence factor" if self.mode == "equivalence_residual" else "an equivalence factor"
+            raise ConfigError(f"action_mode {self.mode}: an action is {what}, not a command")
         if self.mode == "torque_split":
             share = command.engine_power_w / demand_power_w if demand_power_w > 0 else 0.0
             return np.array([min(max(share, 0.0), MAX_SHARE) - 1.0, 1.0 if command.gen_brake else -1.0], dtype=np.float32)
@@ -202,3 +213,27 @@ class ActionMap:
             return 0
         distance = np.where(mode & (self.power_w > 0), np.abs(self.power_w - command.engine_power_w), np.inf)
         return int(np.argmin(distance))
+
+
+class FactorChooser:
+    """One vehicle's command from an action of a chooser design: the factor the action gives (for
+    ``equivalence_residual`` added to the adaptive law's, whose integral this keeps), and the
+    point of least equivalent fuel (:class:`~hev_env.control.equivalent_fuel.EquivalentFuelChooser`,
+    whose hysteresis this keeps). The environment, its batch and a trained policy run as a
+    controller each make one per vehicle and episode."""
+
+    def __init__(self, actions: ActionMap, vehicle, control_dt_s: float, law=None):
+        from ..control.equivalence_law import AdaptiveEquivalence, shipped_law
+        from ..control.equivalent_fuel import EquivalentFuelChooser
+
+        self.actions = actions
+        self.chooser = EquivalentFuelChooser(vehicle, control_dt_s)
+        self.law = None
+        if actions.mode == "equivalence_residual":
+            self.law = AdaptiveEquivalence(vehicle, law if law is not None else shipped_law(vehicle.name), control_dt_s)
+
+    def choose(self, inputs, action) -> SupervisoryCommand:
+        s = self.actions.equivalence(action, inputs.soc)  # (checked before the law's integral moves)
+        if self.law is not None:
+            s = max(self.law(inputs.speed_mps, inputs.soc) + s, 0.0)
+        return self.chooser.choose(inputs, s)

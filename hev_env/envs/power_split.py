@@ -11,10 +11,10 @@ from gymnasium import spaces
 
 from ..control import SocTarget, accounting
 from ..control.layout import OVERRIDE_NAMES
-from ..control.equivalent_fuel import EquivalentFuelChooser
+from ..control.equivalence_law import shipped_law
 from ..control.operating_line import operating_line
 from ..cycles import Cycle, load_cycle
-from ..cycles.synthetic import synthetic_cycle
+from ..cycles.synthetic import STYLES, synthetic_cycle
 from ..errors import ConfigError, PlantFault
 from ..params import DEFAULT_VEHICLE, Vehicle, load_vehicle
 from ..plant.layout import MODE_NAMES
@@ -22,11 +22,10 @@ from ..plant.plant import DEFAULT_DT_S, check_engine_temp
 from ..simulation import DriveSession
 from ..units import KELVIN, RPM
 from . import observation as OBS
-from .actions import ActionMap
+from .actions import ActionMap, FactorChooser
 from .reward import TERMS, RewardWeights, reward_terms
 
 TRAINING_CYCLES = ("udds", "hwfet", "stop_and_go")
-SYNTHETIC = "synthetic"  # a fresh random cycle each episode (hev_env.cycles.synthetic)
 RANDOMIZE_KEYS = {  # key: (what it draws, the range its values must lie in)
     "soc_initial": ("(low, high) initial SOC", (0.0, 1.0)),
     "mass_fraction": ("(low, high) relative change of the test mass, e.g. (-0.05, 0.1)", (-0.5, 1.0)),
@@ -34,6 +33,11 @@ RANDOMIZE_KEYS = {  # key: (what it draws, the range its values must lie in)
     "ambient_temp_c": ("(low, high) ambient and initial battery temperature", (-50.0, 60.0)),
     "speed_scale": ("(low, high) factor on the target speed trace", (0.1, 3.0)),
 }
+
+
+def _fresh(cycle) -> bool:
+    """``cycle`` asks for a fresh random draw each episode (``"synthetic"``, ``"urban"``)."""
+    return isinstance(cycle, str) and cycle in STYLES
 
 
 def _soc_number(value, name: str) -> float:
@@ -83,6 +87,10 @@ class PowerSplitHEVEnv(gym.Env):
     (``hev_env.control.equivalent_fuel``): RL-adapted ECMS. ``action_mode="equivalence_factor_soc"``:
     ``Box(-1, 1, (2,), float32)``, the same with ECMS's SOC feedback, ``a0`` its base factor and
     ``a1`` its SOC reference (0.4 at -1 to 0.8 at +1): ``s = max(s0 + 20 (reference - soc), 0)``.
+    ``action_mode="equivalence_residual"``: ``Box(-1, 1, (1,), float32)``, ``a0`` a change of
+    ``0.5 a0`` to the factor of the shipped ECMS's adaptive law (``hev_env.control.equivalence_law``,
+    its SOC feedback included; ``equivalence_law`` overrides its terms), the point chosen as
+    above: ``a0 = 0`` drives as the shipped ECMS does.
 
     Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
     from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
@@ -152,20 +160,24 @@ class PowerSplitHEVEnv(gym.Env):
     control_dt_s=1.0, dt_s=0.01, soc_initial=0.6, reward_weights=None, randomize=None,
     training_cycles=("udds", "hwfet", "stop_and_go"), mu_road=1.0, ambient_temp_c=25.0,
     overrides=None, continuous=True, power_levels=24, action_min_power_w=0.0, action_mode="engine_power",
-    render_mode=None)``
+    equivalence_law=None, render_mode=None)``
 
     * ``vehicle``: a shipped name, a YAML path or a ``Vehicle``; ``overrides`` dotted-key values.
     * ``cycle``: a cycle name, a CSV/Parquet path, a ``Cycle``, ``"synthetic"`` for a fresh random
       cycle of urban and highway trips each episode (``hev_env.cycles.synthetic``, drawn from
-      ``self.np_random``), or ``"random"`` to draw one of ``training_cycles`` (which may include
-      ``"synthetic"``) each episode. ``reset(options={"cycle": ..., "soc_initial": ...})``
+      ``self.np_random``), ``"urban"`` for one of urban trips only, or ``"random"`` to draw one of
+      ``training_cycles`` (which may include ``"synthetic"`` and ``"urban"``) each episode. ``reset(options={"cycle": ..., "soc_initial": ...})``
       overrides both for one episode.
     * ``randomize``: a mapping of the keys ``soc_initial``, ``mass_fraction``, ``grade``,
       ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
       of ``power_levels`` engine powers per mode; ``action_min_power_w``: the least power a
       running engine is asked for under the Box space; ``action_mode``: ``"engine_power"``,
-      ``"torque_split"``, ``"equivalence_factor"`` or ``"equivalence_factor_soc"`` (above).
+      ``"torque_split"``, ``"equivalence_factor"``, ``"equivalence_factor_soc"`` or
+      ``"equivalence_residual"`` (above).
+    * ``equivalence_law``: with ``equivalence_residual``, terms of the adaptive law to change
+      (``equivalence_factor``, ``soc_gain``, ``soc_integral_gain``, ``soc_integral_limit``,
+      ``soc_target``, ``regen_reserve``); a vehicle without a shipped ECMS needs all six.
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 
@@ -189,14 +201,15 @@ class PowerSplitHEVEnv(gym.Env):
                  training_cycles=TRAINING_CYCLES, mu_road: float = 1.0, ambient_temp_c: float = 25.0,
                  engine_temp_c: float | None = None,
                  overrides: Mapping[str, Any] | None = None, continuous: bool = True, power_levels: int = 24,
-                 action_min_power_w: float = 0.0, action_mode: str = "engine_power", render_mode: str | None = None):
+                 action_min_power_w: float = 0.0, action_mode: str = "engine_power",
+                 equivalence_law: Mapping[str, float] | None = None, render_mode: str | None = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode = {render_mode!r} is not allowed: expected one of {self.metadata['render_modes']} or None")
         self.render_mode = render_mode
         self.vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
         self.random_cycle = isinstance(cycle, str) and cycle == "random"
-        self.training_cycles = [c if c == SYNTHETIC else load_cycle(c) for c in training_cycles] if self.random_cycle else []
-        self.cycle = cycle if cycle == SYNTHETIC else None if self.random_cycle else load_cycle(cycle)
+        self.training_cycles = [c if _fresh(c) else load_cycle(c) for c in training_cycles] if self.random_cycle else []
+        self.cycle = cycle if _fresh(cycle) else None if self.random_cycle else load_cycle(cycle)
         self.control_dt_s, self.dt_s = float(control_dt_s), float(dt_s)
         self.soc_initial = _soc_number(soc_initial, "soc_initial")
         self.mu_road, self.ambient_temp_c = float(mu_road), float(ambient_temp_c)
@@ -207,6 +220,10 @@ class PowerSplitHEVEnv(gym.Env):
                                  self.vehicle.generator_brake.capacity_nm > 0, continuous, power_levels,
                                  action_min_power_w, action_mode)
         self.action_space = self.actions.space
+        if equivalence_law is not None and action_mode != "equivalence_residual":
+            raise ConfigError(f"equivalence_law is the base of action_mode 'equivalence_residual': action_mode "
+                              f"{action_mode!r} does not take it")
+        self.law = shipped_law(self.vehicle.name, equivalence_law) if action_mode == "equivalence_residual" else None
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(OBS.SIZE,), dtype=np.float32)
         self.session: DriveSession | None = None
         self._demand_w = 0.0  # the driver's wheel power demand after the last step (torque_split's reference)
@@ -248,7 +265,7 @@ class PowerSplitHEVEnv(gym.Env):
             cycle = self.training_cycles[int(self.np_random.integers(len(self.training_cycles)))]
         else:
             cycle = self.cycle
-        return synthetic_cycle(self.np_random) if isinstance(cycle, str) and cycle == SYNTHETIC else load_cycle(cycle)
+        return synthetic_cycle(self.np_random, style=STYLES[cycle]) if _fresh(cycle) else load_cycle(cycle)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
@@ -283,7 +300,7 @@ class PowerSplitHEVEnv(gym.Env):
         self._demand_w = inputs.demand_power_w  # torque_split's reference for the next action
         self._inputs = inputs  # what equivalence_factor's chooser sees
         if self.actions.chooses:
-            self._chooser = EquivalentFuelChooser(vehicle, self.control_dt_s)
+            self._chooser = FactorChooser(self.actions, vehicle, self.control_dt_s, self.law)
         return self._observe(inputs), self._info(inputs, None, {t: 0.0 for t in TERMS})
 
     # --- stepping -------------------------------------------------------------------------------
@@ -293,7 +310,7 @@ class PowerSplitHEVEnv(gym.Env):
         if self._ended:
             raise RuntimeError(f"the episode has ended ({self._ended}): call reset() before step()")
         if self.actions.chooses:  # the agent's factor, ECMS's choice of operating point
-            power, gen_brake = self._chooser.choose(self._inputs, self.actions.equivalence(action, self._inputs.soc))
+            power, gen_brake = self._chooser.choose(self._inputs, action)
         else:
             power, gen_brake = self.actions.command(action, self._demand_w)
 

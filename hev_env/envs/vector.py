@@ -274,8 +274,7 @@ class PowerSplitHEVVectorEnv(VectorEnv):
             power, gen_brake = np.zeros(self.num_envs), np.zeros(self.num_envs, dtype=bool)
             for i in np.flatnonzero(active):
                 seen = self._seen[i]
-                power[i], gen_brake[i] = self._envs[i]._chooser.choose(
-                    seen, self._actions.equivalence(actions[i], seen.soc))
+                power[i], gen_brake[i] = self._envs[i]._chooser.choose(seen, actions[i])
         return power, gen_brake
 
     def _drive(self, active, power, gen_brake) -> None:

@@ -103,3 +103,133 @@ def test_the_batch_and_a_policy_of_the_soc_reference_design_agree_with_single_en
     learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path))
     want = hev_env.simulate(cycle=CYCLE, controller=soc_feedback_ecms(2.6, 0.7)).metrics["fuel_kg"]
     assert learned.metrics["fuel_kg"] == pytest.approx(want, rel=1e-12)
+
+
+def shifted_ecms(change: float, vehicle: str = "escape_hybrid_2005") -> ECMS:
+    """The shipped ECMS of ``vehicle`` with its base factor s0 moved by ``change``."""
+    shipped = load_ecms_config(vehicle=vehicle)
+    return ECMS(dataclasses.replace(shipped, equivalence_factor=shipped.equivalence_factor + change))
+
+
+def _drive(env, a0: float):
+    env.reset(seed=0)
+    done = False
+    while not done:
+        _, _, term, trunc, _ = env.step(np.array([a0], dtype=np.float32))
+        done = term or trunc
+    return env.session.metrics()
+
+
+@pytest.mark.parametrize("vehicle", ["escape_hybrid_2005", "prius_2010"])
+def test_a_zero_residual_is_the_shipped_ecms_of_the_vehicle(vehicle):
+    env = PowerSplitHEVEnv(cycle=CYCLE, vehicle=vehicle, action_mode="equivalence_residual")
+    m = _drive(env, 0.0)
+    want = hev_env.simulate(vehicle, CYCLE, ECMS()).metrics
+    assert (m["fuel_kg"], m["soc_final"]) == (want["fuel_kg"], want["soc_final"])  # to the last bit
+
+
+def test_a_residual_moves_the_laws_factor_by_half_the_action():
+    env = PowerSplitHEVEnv(cycle="udds", action_mode="equivalence_residual")
+    up, down = _drive(env, 0.6), _drive(env, -0.6)  # s0 + 0.3 and s0 - 0.3, the SOC feedback kept
+    for m, change in ((up, 0.3), (down, -0.3)):
+        want = hev_env.simulate(cycle="udds", controller=shifted_ecms(change)).metrics
+        assert m["fuel_kg"] == pytest.approx(want["fuel_kg"], rel=1e-9)  # (the sum's rounding differs)
+    assert up["soc_final"] > down["soc_final"] and up["fuel_kg"] > down["fuel_kg"]  # a dearer battery charges
+
+
+def test_the_batch_and_a_residual_policy_agree_with_single_envs_and_ecms(tmp_path):
+    from hev_agents.policy import with_whole_law
+    from hev_agents.training import _policy_meta, _run_params
+    from hev_env.control.equivalence_law import SHIPPED_LAWS
+    from hev_env.yaml_files import read_yaml_file
+
+    vec = batch_against_single_envs("equivalence_residual")
+    # a new run writes the whole law to config.yaml, so a resumed run and its policy keep it
+    params = _run_params("ppo", tmp_path / "run", None, {"env_kwargs": {"action_mode": "equivalence_residual"}}, 0, False)
+    whole = dataclasses.asdict(SHIPPED_LAWS["escape_hybrid_2005"])
+    assert read_yaml_file(tmp_path / "run" / "config.yaml")["env_kwargs"]["equivalence_law"] == whole
+    meta = _policy_meta(params)
+    assert meta["env_kwargs"]["equivalence_law"] == whole
+    weights = [(np.zeros((1, 18)), np.array([0.6]))]
+    export_layers(tmp_path / "a", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None, meta)
+    learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "a"))
+    want = hev_env.simulate(cycle=CYCLE, controller=shifted_ecms(0.3)).metrics["fuel_kg"]
+    assert learned.metrics["fuel_kg"] == pytest.approx(want, rel=1e-9)
+    # a policy trained on another law (an earlier ECMS tuning) keeps driving by it
+    old = {"equivalence_factor": 2.65, "soc_gain": 20.0, "regen_reserve": 0.5}
+    kwargs = with_whole_law({"action_mode": "equivalence_residual", "equivalence_law": old}, "escape_hybrid_2005")
+    meta = {**meta, "env_kwargs": kwargs}
+    export_layers(tmp_path / "b", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None, meta)
+    learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "b"))
+    config = dataclasses.replace(load_ecms_config(), **{**old, "equivalence_factor": 2.65 + 0.3})
+    want = hev_env.simulate(cycle=CYCLE, controller=ECMS(config)).metrics["fuel_kg"]
+    assert learned.metrics["fuel_kg"] == pytest.approx(want, rel=1e-9)
+    # one without a recorded law drives by today's shipped one, and says so
+    export_layers(tmp_path / "c", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None,
+                  {**meta, "env_kwargs": {"action_mode": "equivalence_residual"}})
+    with pytest.warns(UserWarning, match="records no equivalence_law"):
+        hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "c"))
+
+
+def test_a_rejected_action_leaves_the_law_and_the_episode_as_they_were():
+    env = PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_residual")
+    ref = PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_residual")
+    env.reset(seed=0), ref.reset(seed=0)
+    for t in range(60):
+        if t == 30:
+            with pytest.raises(ConfigError, match="is not allowed"):
+                env.step(np.array([np.nan], dtype=np.float32))
+        a = np.array([0.3], dtype=np.float32)
+        obs, reward, *_ = env.step(a)
+        want, want_reward, *_ = ref.step(a)
+        np.testing.assert_array_equal(obs, want)
+        assert reward == want_reward
+
+
+def test_the_residual_law_restarts_with_each_episode_of_the_batch():
+    """Over three stop-and-go episodes per vehicle (153 steps each, next-step autoreset) the
+    batch's observations and rewards equal single envs' to the last bit."""
+    from tests.envs.test_vector import assert_same
+
+    kw = dict(cycle=CYCLE, action_mode="equivalence_residual", randomize={"soc_initial": (0.5, 0.7)})
+    vec = PowerSplitHEVVectorEnv(2, **kw)
+    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
+    assert_same(vec.reset(seed=4), ref.reset(seed=4))
+    rng = np.random.default_rng(6)
+    for t in range(3 * 154):
+        actions = rng.uniform(-1.0, 1.0, size=(2, 1)).astype(np.float32)
+        assert_same(vec.step(actions), ref.step(actions), f"step {t}")
+
+
+def test_the_shipped_laws_are_the_shipped_ecms_settings():
+    from hev_agents.ecms import law_of
+    from hev_env.control.equivalence_law import SHIPPED_LAWS
+
+    assert set(SHIPPED_LAWS) == set(hev_env.vehicle_names())  # every shipped vehicle has its ECMS law
+    for vehicle, law in SHIPPED_LAWS.items():
+        assert law_of(load_ecms_config(vehicle=vehicle)) == law, vehicle
+
+
+def test_bad_equivalence_laws_are_refused():
+    from hev_env.control.equivalence_law import shipped_law
+
+    with pytest.raises(ConfigError, match="does not take it"):
+        PowerSplitHEVEnv(action_mode="equivalence_factor", equivalence_law={"soc_gain": 10.0})
+    with pytest.raises(ConfigError, match="'soc_gian' is not a term of the law; allowed: equivalence_factor"):
+        PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law={"soc_gian": 10.0})
+    with pytest.raises(ConfigError, match="soc_gain = -1 is not allowed: expected a finite number >= 0"):
+        PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law={"soc_gain": -1})
+    with pytest.raises(ConfigError, match="soc_target = 7.0 is not allowed: expected a number from 0 to 1"):
+        shipped_law("escape_hybrid_2005", {"soc_target": 7.0})
+    with pytest.raises(ConfigError, match="equivalence_factor = inf is not allowed: expected a finite number > 0"):
+        shipped_law("escape_hybrid_2005", {"equivalence_factor": float("inf")})
+    with pytest.raises(ConfigError, match="'my_car' has no shipped ECMS law .* give equivalence_law with soc_integral_gain"):
+        shipped_law("my_car", {"equivalence_factor": 2.5, "soc_gain": 10.0})
+    with pytest.raises(ConfigError, match="equivalence_factor = 'x' is not allowed"):
+        shipped_law("my_car", {"equivalence_factor": "x", "soc_gain": 1, "soc_integral_gain": 0, "soc_integral_limit": 0,
+                               "soc_target": 0.6, "regen_reserve": 0.5})
+    law = shipped_law("my_car", {"equivalence_factor": 2.5, "soc_gain": 10.0, "soc_integral_gain": 0.0,
+                                 "soc_integral_limit": 0.0, "soc_target": 0.6, "regen_reserve": 0.5})
+    assert law.soc_gain == 10.0
+    env = PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law={"soc_gain": 10.0})
+    assert env.law.soc_gain == 10.0 and env.law.equivalence_factor == load_ecms_config().equivalence_factor

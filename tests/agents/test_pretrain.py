@@ -42,7 +42,7 @@ def test_the_costate_is_an_equivalence_factor_that_rises_as_the_soc_falls(stop_a
 
 
 @pytest.mark.parametrize("mode, within", [("engine_power", 0.001), ("torque_split", 0.02), ("equivalence_factor", 0.03),
-                                          ("equivalence_factor_soc", 0.03)])
+                                          ("equivalence_factor_soc", 0.03), ("equivalence_residual", 0.03)])
 def test_noiseless_labels_drive_the_dp_run(mode, within):
     demos = collect({"cycle": "stop_and_go", "action_mode": mode}, 1, 0, noise_std=0.0)
     e = demos.episodes[0]

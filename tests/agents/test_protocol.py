@@ -15,7 +15,8 @@ def test_ftp75_holds_the_udds_and_the_standard_cycles_are_apart():
     for a, b in (("udds", "hwfet"), ("wltc", "nedc"), ("hwfet", "wltc"), ("udds", "stop_and_go"),
                  ("synthetic:1001", "synthetic:1002"), ("udds", "nedc")):
         assert not overlap(a, b), (a, b)
-    assert not overlap("synthetic", "synthetic")  # fresh random draws
+    assert not overlap("synthetic", "synthetic") and not overlap("urban", "udds")  # fresh random draws
+    assert not any(overlap(f"urban:{seed}", c) for seed in (1001, 1002, 1003, 1004) for c in ("udds", "ftp75", "nedc"))
 
 
 def test_a_file_that_copies_part_of_a_cycle_overlaps_it(tmp_path):

@@ -296,6 +296,14 @@ def test_synthetic_cycles_are_fresh_each_episode_and_follow_the_seed():
     np.testing.assert_array_equal(env.session.cycle.speed_mps, first)
     _, info = PowerSplitHEVEnv(cycle="synthetic").reset(seed=3)
     assert info["cycle"] == "synthetic"
+    urban = PowerSplitHEVEnv(cycle="urban")  # the urban style: its own draws from the same stream
+    _, info = urban.reset(seed=3)
+    assert info["cycle"] == "urban" and not np.array_equal(urban.session.cycle.speed_mps[:300], first[:300])
+    mixed = PowerSplitHEVEnv(cycle="random", training_cycles=["urban", "synthetic"])
+    drawn = {mixed.reset(seed=s)[1]["cycle"] for s in range(6)}
+    assert drawn == {"urban", "synthetic"}
+    _, info = mixed.reset(options={"cycle": "urban"})
+    assert info["cycle"] == "urban"
 
 
 def test_a_floor_on_engine_power_keeps_a_running_engine_out_of_light_load():
