@@ -100,6 +100,9 @@ def collect(env_kwargs: dict, episodes: int, seed: int, noise_std: float = 0.1, 
     env = PowerSplitHEVEnv(**env_kwargs)
     if not env.actions.continuous:
         raise ConfigError("--pretrain dp clones into a continuous policy: the discrete action space is not supported")
+    if env.factor_time_constant_s:
+        raise ConfigError("--pretrain dp labels the factor of each step: it does not take factor_time_constant_s "
+                          "(a lagged factor would need labels that anticipate the lag)")
     rng = np.random.default_rng(seed + 7919)  # the executed actions' noise, apart from the env's own stream
     obs_rows, act_rows, rewards, ends, record, skipped = [], [], [], [], [], []
     start = time.perf_counter()

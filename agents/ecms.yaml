@@ -16,4 +16,4 @@ start_penalty_g: 0.1         # EST start once engine-on's accumulated cost advan
 stop_penalty_g: 0.2          # EST stop once engine-off's accumulated advantage reaches this (braking: stop at once)
 vehicles:                    # per-vehicle entries, applied over the ones above
   prius_2010:
-    equivalence_factor: 2.75 # EST: tuned as above for this vehicle (the first tuning's, still the best within the band)
+    equivalence_factor: 2.75 # EST: the first tuning's; the twenty-cycle search ranks it 0.02 % behind its winner, so it stays

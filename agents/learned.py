@@ -98,6 +98,7 @@ class LearnedController(SupervisoryController):
         self._min_power_w = float(env_kwargs.get("action_min_power_w", 0.0))
         self._mode = str(env_kwargs.get("action_mode", "engine_power"))  # the action design it was trained with
         self._law = env_kwargs.get("equivalence_law")  # equivalence_residual's base (training records it)
+        self._lag_s = env_kwargs.get("factor_time_constant_s", 0.0)
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
         from gymnasium import spaces
@@ -118,7 +119,7 @@ class LearnedController(SupervisoryController):
         self._chooser = None
         if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
             from hev_env.control.equivalence_law import shipped_law
-            from hev_env.envs.actions import FactorChooser
+            from hev_env.envs.actions import FactorChooser, check_time_constant
 
             law = None
             if self._mode == "equivalence_residual":
@@ -127,7 +128,8 @@ class LearnedController(SupervisoryController):
                     warnings.warn(f"{self.name}: the policy records no equivalence_law; it drives by the shipped "
                                   f"ECMS law of {vehicle.name}, which may not be the one it was trained on", stacklevel=2)
                 law = shipped_law(vehicle.name, recorded)
-            self._chooser = FactorChooser(self._actions, vehicle, control_dt_s, law)
+            self._chooser = FactorChooser(self._actions, vehicle, control_dt_s, law,
+                                          check_time_constant(getattr(self, "_lag_s", 0.0), self._actions))
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         from hev_env.envs.observation import from_inputs
@@ -161,6 +163,7 @@ class TrustedSB3Controller(LearnedController):
         self.policy = _TrustedSB3Policy(model_path, algo)
         self.name = f"{algo}:{path}"
         self._min_power_w, self._mode, self._law = self.policy.min_power_w, self.policy.mode, self.policy.law
+        self._lag_s = self.policy.lag_s
 
 
 class _TrustedSB3Policy:
@@ -191,6 +194,7 @@ class _TrustedSB3Policy:
         self.min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
         self.mode = str(env_kwargs.get("action_mode", "engine_power"))
         self.law = env_kwargs.get("equivalence_law")
+        self.lag_s = env_kwargs.get("factor_time_constant_s", 0.0)
         norm_path = model_path.parent / "vecnormalize.pkl"
         self.normalizer = None
         if norm_path.exists():

@@ -9,14 +9,16 @@ settings that end every training cycle within ``--soc-band`` of its initial SOC.
 The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
 driving) that no benchmark or validation uses; check the winner on the built-in cycles and other
 seeds with ``hev benchmark --controllers ecms:FILE``, or with ``--cycles`` here on other seeds
-(the shipped settings were checked on synthetic:1..6, the benchmark's random cycles, and on
-synthetic:1001..1006 and urban:1001..1004, the learned policies' validation cycles: those checks
-decided only whether to adopt the tuning's winner over the first tuning's settings).
+(the shipped settings were checked on 22: synthetic:1..6, the benchmark's random cycles,
+urban:1..6, and synthetic:1001..1006 and urban:1001..1004, the learned policies' validation
+cycles; those checks decided only whether to adopt a search's winner over the first tuning's
+settings).
 
 The shipped settings: the Escape's from the default grid, refined with ``--equivalence-factor
 2.95,3.1,3.25 --soc-gain 24,28,34 --soc-integral-gain 0.003,0.03 --regen-reserve 0.55,0.6,0.65``
-(the same winner); the Prius's with ``--vehicle prius_2010 --equivalence-factor 2.75,2.95,3.1
---soc-gain 28,34,40 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7``.
+(the same winner). The Prius's search, ``--vehicle prius_2010 --equivalence-factor 2.75,2.95,3.1
+--soc-gain 28,34,40 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7``, ranks its first settings
+(2.75, 28, 0.6) second, 0.02 % behind the winner (2.95, 28, 0.7): within that, they were kept.
 """
 
 from __future__ import annotations

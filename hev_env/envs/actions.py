@@ -217,17 +217,20 @@ class ActionMap:
 
 class FactorChooser:
     """One vehicle's command from an action of a chooser design: the factor the action gives (for
-    ``equivalence_residual`` added to the adaptive law's, whose integral this keeps), and the
-    point of least equivalent fuel (:class:`~hev_env.control.equivalent_fuel.EquivalentFuelChooser`,
+    ``equivalence_residual`` added to the adaptive law's, whose integral this keeps), through a
+    first-order lag of ``time_constant_s`` (0: none; the first step starts it at its input), and
+    the point of least equivalent fuel (:class:`~hev_env.control.equivalent_fuel.EquivalentFuelChooser`,
     whose hysteresis this keeps). The environment, its batch and a trained policy run as a
     controller each make one per vehicle and episode."""
 
-    def __init__(self, actions: ActionMap, vehicle, control_dt_s: float, law=None):
+    def __init__(self, actions: ActionMap, vehicle, control_dt_s: float, law=None, time_constant_s: float = 0.0):
         from ..control.equivalence_law import AdaptiveEquivalence, shipped_law
         from ..control.equivalent_fuel import EquivalentFuelChooser
 
         self.actions = actions
         self.chooser = EquivalentFuelChooser(vehicle, control_dt_s)
+        self.share = float(control_dt_s) / (float(time_constant_s) + float(control_dt_s))  # of the way, per step
+        self.factor = None  # the lagged factor the chooser used last
         self.law = None
         if actions.mode == "equivalence_residual":
             self.law = AdaptiveEquivalence(vehicle, law if law is not None else shipped_law(vehicle.name), control_dt_s)
@@ -236,4 +239,18 @@ class FactorChooser:
         s = self.actions.equivalence(action, inputs.soc)  # (checked before the law's integral moves)
         if self.law is not None:
             s = max(self.law(inputs.speed_mps, inputs.soc) + s, 0.0)
+        if self.share < 1.0 and self.factor is not None:
+            s = self.factor + (s - self.factor) * self.share
+        self.factor = s
         return self.chooser.choose(inputs, s)
+
+
+def check_time_constant(value, actions: ActionMap) -> float:
+    """``factor_time_constant_s``, checked: a finite number >= 0, other than 0 only for the chooser designs."""
+    number = isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value) and value >= 0.0
+    if not number:
+        raise ConfigError(f"factor_time_constant_s = {value!r} is not allowed: expected a finite number >= 0 (seconds)")
+    if value and not actions.chooses:
+        raise ConfigError(f"factor_time_constant_s lags the factor of the equivalence designs: action_mode "
+                          f"{actions.mode!r} does not take it")
+    return float(value)

@@ -22,7 +22,7 @@ from ..plant.plant import DEFAULT_DT_S, check_engine_temp
 from ..simulation import DriveSession
 from ..units import KELVIN, RPM
 from . import observation as OBS
-from .actions import ActionMap, FactorChooser
+from .actions import ActionMap, FactorChooser, check_time_constant
 from .reward import TERMS, RewardWeights, reward_terms
 
 TRAINING_CYCLES = ("udds", "hwfet", "stop_and_go")
@@ -160,7 +160,7 @@ class PowerSplitHEVEnv(gym.Env):
     control_dt_s=1.0, dt_s=0.01, soc_initial=0.6, reward_weights=None, randomize=None,
     training_cycles=("udds", "hwfet", "stop_and_go"), mu_road=1.0, ambient_temp_c=25.0,
     overrides=None, continuous=True, power_levels=24, action_min_power_w=0.0, action_mode="engine_power",
-    equivalence_law=None, render_mode=None)``
+    equivalence_law=None, factor_time_constant_s=0.0, render_mode=None)``
 
     * ``vehicle``: a shipped name, a YAML path or a ``Vehicle``; ``overrides`` dotted-key values.
     * ``cycle``: a cycle name, a CSV/Parquet path, a ``Cycle``, ``"synthetic"`` for a fresh random
@@ -178,6 +178,9 @@ class PowerSplitHEVEnv(gym.Env):
     * ``equivalence_law``: with ``equivalence_residual``, terms of the adaptive law to change
       (``equivalence_factor``, ``soc_gain``, ``soc_integral_gain``, ``soc_integral_limit``,
       ``soc_target``, ``regen_reserve``); a vehicle without a shipped ECMS needs all six.
+    * ``factor_time_constant_s``: with the equivalence designs, the time constant [s] of a
+      first-order lag between the factor the action gives and the one the chooser uses (0, the
+      default: none), for a factor that moves slowly.
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 
@@ -202,7 +205,8 @@ class PowerSplitHEVEnv(gym.Env):
                  engine_temp_c: float | None = None,
                  overrides: Mapping[str, Any] | None = None, continuous: bool = True, power_levels: int = 24,
                  action_min_power_w: float = 0.0, action_mode: str = "engine_power",
-                 equivalence_law: Mapping[str, float] | None = None, render_mode: str | None = None):
+                 equivalence_law: Mapping[str, float] | None = None, factor_time_constant_s: float = 0.0,
+                 render_mode: str | None = None):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ConfigError(f"render_mode = {render_mode!r} is not allowed: expected one of {self.metadata['render_modes']} or None")
         self.render_mode = render_mode
@@ -224,6 +228,7 @@ class PowerSplitHEVEnv(gym.Env):
             raise ConfigError(f"equivalence_law is the base of action_mode 'equivalence_residual': action_mode "
                               f"{action_mode!r} does not take it")
         self.law = shipped_law(self.vehicle.name, equivalence_law) if action_mode == "equivalence_residual" else None
+        self.factor_time_constant_s = check_time_constant(factor_time_constant_s, self.actions)
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(OBS.SIZE,), dtype=np.float32)
         self.session: DriveSession | None = None
         self._demand_w = 0.0  # the driver's wheel power demand after the last step (torque_split's reference)
@@ -300,7 +305,7 @@ class PowerSplitHEVEnv(gym.Env):
         self._demand_w = inputs.demand_power_w  # torque_split's reference for the next action
         self._inputs = inputs  # what equivalence_factor's chooser sees
         if self.actions.chooses:
-            self._chooser = FactorChooser(self.actions, vehicle, self.control_dt_s, self.law)
+            self._chooser = FactorChooser(self.actions, vehicle, self.control_dt_s, self.law, self.factor_time_constant_s)
         return self._observe(inputs), self._info(inputs, None, {t: 0.0 for t in TERMS})
 
     # --- stepping -------------------------------------------------------------------------------

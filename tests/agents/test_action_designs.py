@@ -38,12 +38,12 @@ def test_a_constant_action_drives_as_ecms_with_that_constant_factor():
     assert sum(r[0] > 0 for r in requests) > 10  # the engine ran
 
 
-def batch_against_single_envs(mode: str) -> PowerSplitHEVVectorEnv:
+def batch_against_single_envs(mode: str, **extra) -> PowerSplitHEVVectorEnv:
     """Two vehicles of ``mode`` batched and as single envs, 40 random steps equal to the last bit
     (tests.envs.test_vector's comparison); the batch, for more checks."""
     from tests.envs.test_vector import assert_same
 
-    kw = dict(cycle=CYCLE, action_mode=mode, randomize={"soc_initial": (0.5, 0.7)})
+    kw = dict(cycle=CYCLE, action_mode=mode, randomize={"soc_initial": (0.5, 0.7)}, **extra)
     vec = PowerSplitHEVVectorEnv(2, **kw)
     ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
     assert_same(vec.reset(seed=4), ref.reset(seed=4))
@@ -233,3 +233,47 @@ def test_bad_equivalence_laws_are_refused():
     assert law.soc_gain == 10.0
     env = PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law={"soc_gain": 10.0})
     assert env.law.soc_gain == 10.0 and env.law.equivalence_factor == load_ecms_config().equivalence_factor
+
+
+def test_a_lagged_factor_follows_its_action_at_the_lags_rate(tmp_path):
+    from hev_env.envs.actions import FactorChooser
+
+    # a constant action: the lag starts at its first input, so nothing changes
+    lagged = PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_factor", factor_time_constant_s=10.0)
+    plain = PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_factor")
+    assert _drive(lagged, 0.2)["fuel_kg"] == _drive(plain, 0.2)["fuel_kg"]
+    # a step in the action: the chooser's factor covers dt / (tau + dt) of the way each step
+    env = PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_factor")
+    env.reset(seed=0)
+    chooser = FactorChooser(env.actions, env.vehicle, 1.0, time_constant_s=3.0)
+    seen = []
+    chooser.chooser.choose = lambda inputs, s: seen.append(s)
+    for a0 in (-0.5, 0.5, 0.5, 0.5):  # s = 2 then 4
+        chooser.choose(env._inputs, np.array([a0], dtype=np.float32))
+    assert seen == pytest.approx([2.0, 2.5, 2.875, 3.15625])
+    batch_against_single_envs("equivalence_residual", factor_time_constant_s=5.0)
+    # a policy records it and drives with it
+    weights = [(np.zeros((1, 18)), np.array([0.5]))]
+    export_layers(tmp_path, "ppo", weights, ["identity"], "clip", env.action_space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
+                   "env_kwargs": {"action_mode": "equivalence_factor", "factor_time_constant_s": 10.0}})
+    learned = LearnedController(tmp_path)
+    hev_env.simulate(cycle=CYCLE, controller=learned)
+    assert learned._chooser.share == pytest.approx(1.0 / 11.0)
+
+
+@pytest.mark.parametrize("kwargs, words", [
+    ({"action_mode": "engine_power", "factor_time_constant_s": 5.0}, "does not take it"),
+    ({"action_mode": "equivalence_factor", "factor_time_constant_s": -1.0}, "expected a finite number >= 0"),
+    ({"action_mode": "equivalence_factor", "factor_time_constant_s": "5"}, "expected a finite number >= 0"),
+])
+def test_bad_factor_lags_are_refused(kwargs, words):
+    with pytest.raises(ConfigError, match=words):
+        PowerSplitHEVEnv(**kwargs)
+
+
+def test_dp_labels_refuse_a_lagged_factor():
+    from hev_agents.demonstrations import collect
+
+    with pytest.raises(ConfigError, match="does not take factor_time_constant_s"):
+        collect({"cycle": CYCLE, "action_mode": "equivalence_factor", "factor_time_constant_s": 5.0}, 1, 0)
