@@ -417,9 +417,7 @@ def cmd_export_policy(args) -> int:
     controller = TrustedSB3Controller(args.folder, args.algo)
     sb3_policy = controller.policy
     out = Path(args.out or args.folder)
-    env_kwargs = {"action_mode": controller._mode, "action_min_power_w": controller._min_power_w,
-                  **({} if controller._law is None else {"equivalence_law": controller._law})}
-    env_kwargs = with_whole_law(env_kwargs, args.vehicle or DEFAULT_VEHICLE)
+    env_kwargs = with_whole_law(controller.design_kwargs, args.vehicle or DEFAULT_VEHICLE)
     try:
         export_policy(sb3_policy.model, args.algo, out, sb3_policy.normalizer,
                       {"vehicle": args.vehicle, "control_dt_s": args.control_dt, "converted_from": str(args.folder),

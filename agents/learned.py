@@ -94,11 +94,30 @@ class LearnedController(SupervisoryController):
                               "with hev train")
         self._inputs = np.array([OBS.NAMES.index(n) for n in names])
         self.name = f"{self.policy.algo}:{path}"
-        env_kwargs = self.policy.meta.get("env_kwargs") or {}
-        self._min_power_w = float(env_kwargs.get("action_min_power_w", 0.0))
-        self._mode = str(env_kwargs.get("action_mode", "engine_power"))  # the action design it was trained with
+        self._design(self.policy.meta.get("env_kwargs") or {}, self.policy.source)
+
+    def _design(self, env_kwargs: dict, source) -> None:
+        """The action design a policy was trained with, from its environment arguments."""
+        from hev_env.envs.actions import CHOOSER_MODES
+
+        self._min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
+        self._mode = str(env_kwargs.get("action_mode", "engine_power"))
         self._law = env_kwargs.get("equivalence_law")  # equivalence_residual's base (training records it)
         self._lag_s = env_kwargs.get("factor_time_constant_s", 0.0)
+        if self._lag_s and self._mode not in CHOOSER_MODES:
+            raise ConfigError(f"{source}: factor_time_constant_s is recorded with action_mode {self._mode!r}, "
+                              "which does not take it")
+
+    @property
+    def design_kwargs(self) -> dict:
+        """The environment arguments of the policy's action design (what ``hev export-policy``
+        records), the residual design's law whole."""
+        out = {"action_mode": self._mode, "action_min_power_w": self._min_power_w}
+        if self._law is not None:
+            out["equivalence_law"] = self._law
+        if self._lag_s:
+            out["factor_time_constant_s"] = self._lag_s
+        return out
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
         from gymnasium import spaces
@@ -115,7 +134,7 @@ class LearnedController(SupervisoryController):
         gym_space = (spaces.Discrete(space["n"]) if space["type"] == "discrete"
                      else spaces.Box(np.float32(space["low"]), np.float32(space["high"])))
         self._cycle = cycle
-        self._actions = _action_map(vehicle, gym_space, self._min_power_w, getattr(self, "_mode", "engine_power"))
+        self._actions = _action_map(vehicle, gym_space, self._min_power_w, self._mode)
         self._chooser = None
         if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
             from hev_env.control.equivalence_law import shipped_law
@@ -123,13 +142,16 @@ class LearnedController(SupervisoryController):
 
             law = None
             if self._mode == "equivalence_residual":
-                recorded = getattr(self, "_law", None)
+                recorded = self._law
                 if recorded is None:  # (every hev train, rllib and export-policy run records it)
                     warnings.warn(f"{self.name}: the policy records no equivalence_law; it drives by the shipped "
                                   f"ECMS law of {vehicle.name}, which may not be the one it was trained on", stacklevel=2)
                 law = shipped_law(vehicle.name, recorded)
-            self._chooser = FactorChooser(self._actions, vehicle, control_dt_s, law,
-                                          check_time_constant(getattr(self, "_lag_s", 0.0), self._actions))
+            try:
+                lag_s = check_time_constant(self._lag_s, self._actions)
+            except ConfigError as exc:
+                raise ConfigError(f"{self.policy.source}: {exc}") from None
+            self._chooser = FactorChooser(self._actions, vehicle, control_dt_s, law, lag_s)
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         from hev_env.envs.observation import from_inputs
@@ -162,8 +184,7 @@ class TrustedSB3Controller(LearnedController):
                       stacklevel=2)
         self.policy = _TrustedSB3Policy(model_path, algo)
         self.name = f"{algo}:{path}"
-        self._min_power_w, self._mode, self._law = self.policy.min_power_w, self.policy.mode, self.policy.law
-        self._lag_s = self.policy.lag_s
+        self._design(self.policy.env_kwargs, model_path)
 
 
 class _TrustedSB3Policy:
@@ -190,11 +211,7 @@ class _TrustedSB3Policy:
         config = (read_yaml_file(configs[0]) or {}) if configs else {}
         if not isinstance(config, dict):
             raise ConfigError(f"{configs[0]}: not a run configuration (expected a mapping)")
-        env_kwargs = config.get("env_kwargs", {}) or {}
-        self.min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
-        self.mode = str(env_kwargs.get("action_mode", "engine_power"))
-        self.law = env_kwargs.get("equivalence_law")
-        self.lag_s = env_kwargs.get("factor_time_constant_s", 0.0)
+        self.env_kwargs = config.get("env_kwargs", {}) or {}
         norm_path = model_path.parent / "vecnormalize.pkl"
         self.normalizer = None
         if norm_path.exists():
@@ -203,7 +220,7 @@ class _TrustedSB3Policy:
         elif config.get("normalize"):
             raise ConfigError(f"{model_path}: the policy was trained with normalised observations and "
                               f"{norm_path.name} is missing beside it")
-        self.meta = {"vehicle": env_kwargs.get("vehicle"), "control_dt_s": env_kwargs.get("control_dt_s")}
+        self.meta = {"vehicle": self.env_kwargs.get("vehicle"), "control_dt_s": self.env_kwargs.get("control_dt_s")}
         space = self.model.action_space
         self.action_space = ({"type": "discrete", "n": int(space.n)} if hasattr(space, "n") else
                              {"type": "box", "low": space.low.tolist(), "high": space.high.tolist()})

@@ -14,6 +14,7 @@ the battery charge-sustaining; the slow integral adapts s0 to the cycle.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass, fields
 from typing import Mapping
 
@@ -42,7 +43,7 @@ class EquivalenceLaw:
             if key not in known:
                 raise ConfigError(f"equivalence_law: {key!r} is not a term of the law; allowed: {', '.join(known)}")
             low, high, what = RANGES[key]
-            number = isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+            number = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
             if not (number and low <= value <= high and (key != "equivalence_factor" or value > 0.0)):
                 raise ConfigError(f"equivalence_law: {key} = {value!r} is not allowed: expected {what}")
         missing = [k for k in known if k not in values] if base is None else []

@@ -27,6 +27,9 @@ Five designs (the environment's ``action_mode``) and, for the first, two spaces 
   ECMS. ``a0 = 0`` is the shipped ECMS itself, so a policy starts from ECMS's behaviour and
   learns what to change. The environment's ``equivalence_law`` overrides the law's terms.
 
+With the three equivalence designs the environment's ``factor_time_constant_s`` lags the factor
+before the choice (:class:`FactorChooser`).
+
 The spaces of ``engine_power``:
 
 * continuous, ``Box(-1, 1, (2,))``: ``a0 > 0`` asks for ``P_min + a0 (P_max - P_min)`` of engine
@@ -48,6 +51,8 @@ Both the environment and a trained policy run as a controller use
 """
 
 from __future__ import annotations
+
+import numbers
 
 import numpy as np
 from gymnasium import spaces
@@ -218,7 +223,9 @@ class ActionMap:
 class FactorChooser:
     """One vehicle's command from an action of a chooser design: the factor the action gives (for
     ``equivalence_residual`` added to the adaptive law's, whose integral this keeps), through a
-    first-order lag of ``time_constant_s`` (0: none; the first step starts it at its input), and
+    first-order lag of ``time_constant_s`` (0: none; the first step of an episode starts it at its
+    input; each step covers dt / (T + dt) of the way, a backward-Euler lag: T = 10 s at 1 s steps
+    acts as about 10.5 s), and
     the point of least equivalent fuel (:class:`~hev_env.control.equivalent_fuel.EquivalentFuelChooser`,
     whose hysteresis this keeps). The environment, its batch and a trained policy run as a
     controller each make one per vehicle and episode."""
@@ -247,7 +254,7 @@ class FactorChooser:
 
 def check_time_constant(value, actions: ActionMap) -> float:
     """``factor_time_constant_s``, checked: a finite number >= 0, other than 0 only for the chooser designs."""
-    number = isinstance(value, (int, float)) and not isinstance(value, bool) and np.isfinite(value) and value >= 0.0
+    number = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_)) and np.isfinite(value) and value >= 0.0
     if not number:
         raise ConfigError(f"factor_time_constant_s = {value!r} is not allowed: expected a finite number >= 0 (seconds)")
     if value and not actions.chooses:

@@ -90,7 +90,7 @@ class PowerSplitHEVEnv(gym.Env):
     ``action_mode="equivalence_residual"``: ``Box(-1, 1, (1,), float32)``, ``a0`` a change of
     ``0.5 a0`` to the factor of the shipped ECMS's adaptive law (``hev_env.control.equivalence_law``,
     its SOC feedback included; ``equivalence_law`` overrides its terms), the point chosen as
-    above: ``a0 = 0`` drives as the shipped ECMS does.
+    above: ``a0 = 0`` drives as the shipped ECMS does (without ``factor_time_constant_s``).
 
     Infeasible requests (more than the engine, MG1 or the battery can take, a generator brake far
     from synchronous speed, EV at the SOC floor) are corrected by the low-level protections and
@@ -180,7 +180,9 @@ class PowerSplitHEVEnv(gym.Env):
       ``soc_target``, ``regen_reserve``); a vehicle without a shipped ECMS needs all six.
     * ``factor_time_constant_s``: with the equivalence designs, the time constant [s] of a
       first-order lag between the factor the action gives and the one the chooser uses (0, the
-      default: none), for a factor that moves slowly.
+      default: none), for a factor that moves slowly. It lags the whole factor (with
+      ``equivalence_residual`` the law's SOC feedback too, so ``a0 = 0`` is then no longer the
+      shipped ECMS), restarts each episode at the first step's factor, and is not observed.
     * ``render_mode``: ``"rgb_array"`` returns a frame of the run figure (``hev_env.plotting``) of the
       episode so far; ``"human"`` shows it in a window.
 

@@ -277,3 +277,34 @@ def test_dp_labels_refuse_a_lagged_factor():
 
     with pytest.raises(ConfigError, match="does not take factor_time_constant_s"):
         collect({"cycle": CYCLE, "action_mode": "equivalence_factor", "factor_time_constant_s": 5.0}, 1, 0)
+
+
+def test_a_lagged_policy_drives_as_the_lagged_env_and_restarts_each_episode(tmp_path):
+    kw = dict(cycle=CYCLE, action_mode="equivalence_residual", factor_time_constant_s=np.float32(10.0))
+    env = PowerSplitHEVEnv(**kw)
+    first, second = _drive(env, 0.4), _drive(env, 0.4)  # the lag restarts with the episode
+    assert first["fuel_kg"] == second["fuel_kg"]
+    # with the lag, a0 = 0 is no longer the shipped ECMS: the lag slows its SOC feedback too
+    assert _drive(env, 0.0)["fuel_kg"] != hev_env.simulate(cycle=CYCLE, controller=ECMS()).metrics["fuel_kg"]
+    weights = [(np.zeros((1, 18)), np.array([0.4]))]
+    from hev_agents.policy import with_whole_law
+
+    design = with_whole_law({"action_mode": "equivalence_residual", "factor_time_constant_s": 10.0}, "escape_hybrid_2005")
+    export_layers(tmp_path, "ppo", weights, ["identity"], "clip", env.action_space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0, "env_kwargs": design})
+    learned = LearnedController(tmp_path)
+    assert learned.design_kwargs["factor_time_constant_s"] == 10.0  # what hev export-policy records
+    assert hev_env.simulate(cycle=CYCLE, controller=learned).metrics["fuel_kg"] == pytest.approx(first["fuel_kg"], rel=1e-12)
+
+
+def test_a_lag_recorded_with_another_design_or_pretraining_is_refused(tmp_path):
+    from hev_agents.pretrain import settings
+
+    space = PowerSplitHEVEnv().action_space
+    export_layers(tmp_path, "ppo", [(np.zeros((2, 18)), np.zeros(2))], ["identity"], "clip", space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
+                   "env_kwargs": {"action_mode": "engine_power", "factor_time_constant_s": 5.0}})
+    with pytest.raises(ConfigError, match="factor_time_constant_s is recorded with action_mode 'engine_power'"):
+        LearnedController(tmp_path)
+    with pytest.raises(ConfigError, match="does not take factor_time_constant_s"):
+        settings({"pretrain": "dp", "env_kwargs": {"action_mode": "equivalence_factor", "factor_time_constant_s": 5.0}})
