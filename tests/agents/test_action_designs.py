@@ -145,7 +145,9 @@ def test_the_batch_and_a_residual_policy_agree_with_single_envs_and_ecms(tmp_pat
 
     vec = batch_against_single_envs("equivalence_residual")
     # a new run writes the whole law to config.yaml, so a resumed run and its policy keep it
-    params = _run_params("ppo", tmp_path / "run", None, {"env_kwargs": {"action_mode": "equivalence_residual"}}, 0, False)
+    with pytest.warns(UserWarning, match="not held out"):  # (the default training cycles hold the UDDS)
+        params = _run_params("ppo", tmp_path / "run", None, {"env_kwargs": {"action_mode": "equivalence_residual"}}, 0,
+                             False)
     whole = dataclasses.asdict(SHIPPED_LAWS["escape_hybrid_2005"])
     assert read_yaml_file(tmp_path / "run" / "config.yaml")["env_kwargs"]["equivalence_law"] == whole
     meta = _policy_meta(params)
