@@ -22,20 +22,6 @@ from hev_env.files import write_atomic
 
 FORMAT = "hev_env.policy"
 VERSION = 1
-
-
-def with_whole_law(env_kwargs, vehicle_name: str) -> dict:
-    """``env_kwargs`` with, for the ``equivalence_residual`` design, the whole ECMS law it drives
-    by (the vehicle's shipped law with the given terms over it), so that a run, and the policy it
-    saves, keep the law they trained on when the shipped one is re-tuned."""
-    from dataclasses import asdict
-
-    from hev_env.control.equivalence_law import shipped_law
-
-    out = dict(env_kwargs or {})
-    if out.get("action_mode") == "equivalence_residual":
-        out["equivalence_law"] = asdict(shipped_law(vehicle_name, out.get("equivalence_law")))
-    return out
 POLICY_FILE, WEIGHTS_FILE = "policy.json", "weights.npz"
 # environment arguments of training only: a policy drives each cycle as it is (not recorded with it)
 TRAINING_ONLY_ENV_KWARGS = ("cycle", "training_cycles", "randomize", "soc_initial")
@@ -83,6 +69,20 @@ class Policy:
         if output in ("tanh_unscale", "unscale"):
             z = low + 0.5 * (z + 1.0) * (high - low)
         return np.clip(z, low, high).astype(np.float32)
+
+
+def with_whole_law(env_kwargs, vehicle_name: str) -> dict:
+    """``env_kwargs`` with, for the ``equivalence_residual`` design, the whole ECMS law it drives
+    by (the vehicle's shipped law with the given terms over it), so that a run, and the policy it
+    saves, keep the law they trained on when the shipped one is re-tuned."""
+    from dataclasses import asdict
+
+    from hev_env.control.equivalence_law import shipped_law
+
+    out = dict(env_kwargs or {})
+    if out.get("action_mode") == "equivalence_residual":
+        out["equivalence_law"] = asdict(shipped_law(vehicle_name, out.get("equivalence_law")))
+    return out
 
 
 def _fail(source, what: str) -> ConfigError:
