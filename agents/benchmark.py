@@ -194,10 +194,16 @@ def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
     return dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"])
 
 
+def pct_of_dp(dp_fuel_kg: float | None, m: dict) -> float | None:
+    """A run's score: the DP's fuel to the run's final SOC over the run's fuel, in % (None: no DP
+    figure, or a run that burnt nothing)."""
+    return None if dp_fuel_kg is None or m["fuel_kg"] <= 0 else 100.0 * dp_fuel_kg / m["fuel_kg"]
+
+
 def _row(vehicle, cycle, name: str, m: dict, dp_fuel_kg: float | None) -> dict:
     fuel_j = m["fuel_kg"] * accounting.fuel_lhv_j_per_kg(vehicle)
     share = m["battery_energy_used_kj"] * 1e3 / fuel_j if fuel_j > 0 else math.inf
-    pct = None if dp_fuel_kg is None or m["fuel_kg"] <= 0 else 100.0 * dp_fuel_kg / m["fuel_kg"]
+    pct = pct_of_dp(dp_fuel_kg, m)
     return {
         "controller": name, "cycle": cycle.name, "vehicle": vehicle.name, "soc_initial": m["soc_initial"],
         "soc_corrected_l_per_100km": m["soc_corrected_l_per_100km"], "soc_corrected_mpg": m["soc_corrected_mpg"],

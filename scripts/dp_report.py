@@ -115,7 +115,7 @@ def far_study(vehicle, cycles) -> None:
     constant equivalence factor (no SOC feedback) from several SOCs, cold and warm, against the
     DP solved to each run's final SOC from the charge-sustaining solve's corrections alone and
     with the second solve from none that the benchmark adds for such runs (``pct_of_dp``)."""
-    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
+    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions, pct_of_dp
     from hev_agents.dp import DynamicProgramming
     from hev_agents.ecms import ECMS, load_ecms_config
 
@@ -139,7 +139,7 @@ def far_study(vehicle, cycles) -> None:
                     far = abs(m["soc_final"] - soc0) > FAR_FROM_INITIAL_SOC
                     solutions = dp_solutions(vehicle, cycle, base, m["soc_final"])
                     fuel = [dp_fuel_to(solutions[:1], m["soc_final"]), dp_fuel_to(solutions, m["soc_final"])]
-                    pct = [None if f is None else 100.0 * f / m["fuel_kg"] for f in fuel]
+                    pct = [pct_of_dp(f, m) for f in fuel]
                     if far and pct[1] is not None:
                         worst[start] = max(worst.get(start, 0.0), pct[1])
                     shown = ["-" if p is None else f"{p:.1f}" for p in pct]

@@ -7,8 +7,9 @@ before training with that lag.
 
 The default policy is the Escape's shipped one. Per lag: the % of the DP on each cycle (the
 benchmark's yardstick, DP solved to the run's final SOC) and the validation score the training
-selection gives (``training.selection_score``: cycles failed, mean SOC-corrected L/100 km). The
-policy did not train with these lags, so this is a probe, not a result.
+selection gives (``training.selection_score``: cycles failed, mean SOC-corrected L/100 km; a run
+that fails here counts as failed with no fuel, where training keeps its partial fuel). The policy
+did not train with these lags, so this is a probe, not a result.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 
 import hev_env
 
-from hev_agents.benchmark import dp_fuel_to, dp_solutions
+from hev_agents.benchmark import dp_fuel_to, dp_solutions, pct_of_dp
 from hev_agents.dp import DynamicProgramming
 from hev_agents.learned import LearnedController, shipped_policy_folder
 from hev_agents.training import selection_score
@@ -60,7 +61,8 @@ def main():
         for name, (cycle, base) in bases.items():
             m = _drive(args.policy, vehicle, cycle, lag)
             fuel = dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"])
-            pct = "-" if fuel is None or m["fuel_kg"] <= 0 else f"{100.0 * fuel / m['fuel_kg']:.1f}"
+            pct = pct_of_dp(fuel, m)
+            pct = "-" if pct is None else f"{pct:.1f}"
             cells.append(f"{pct}, {m['soc_final'] - m['soc_initial']:+.3f}")
         results = {}
         for name in args.validation.split(","):

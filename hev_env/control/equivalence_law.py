@@ -13,55 +13,32 @@ the battery charge-sustaining; the slow integral adapts s0 to the cycle.
 
 from __future__ import annotations
 
-import math
-import numbers
-from dataclasses import dataclass, fields
+from dataclasses import asdict, dataclass, fields
 from typing import Mapping
 
 from ..errors import ConfigError
+from ..schema import load, non_negative, number, positive
 from .supervisory import SocTarget
 
 
 @dataclass(frozen=True)
 class EquivalenceLaw:
-    equivalence_factor: float  # s0: J of fuel per J of battery chemical energy
-    soc_gain: float  # ds / d(target - soc)
-    soc_integral_gain: float  # [1/s]
-    soc_integral_limit: float
-    soc_target: float  # at rest
-    regen_reserve: float  # share of the kinetic energy kept free at speed
+    """The law's terms, checked as agents/ecms.py's EcmsConfig checks the same names."""
+
+    equivalence_factor: float = positive()  # s0: J of fuel per J of battery chemical energy
+    soc_gain: float = non_negative()  # ds / d(target - soc)
+    soc_integral_gain: float = non_negative()  # [1/s]
+    soc_integral_limit: float = non_negative()
+    soc_target: float = number(0.0, 1.0)  # at rest
+    regen_reserve: float = number(0.0, 1.0)  # share of the kinetic energy kept free at speed
 
     @classmethod
     def from_mapping(cls, values: Mapping, base: "EquivalenceLaw | None" = None) -> "EquivalenceLaw":
-        """``base`` with the entries of ``values`` (or, with no base, all six from ``values``),
-        each checked against ``RANGES`` as ECMS's own configuration is."""
-        known = [f.name for f in fields(cls)]
+        """``base`` with the entries of ``values`` over it (with no base, ``values`` gives all six)."""
         if not isinstance(values, Mapping):
             raise ConfigError(f"equivalence_law = {str(values)[:60]} is not allowed: expected a mapping of "
-                              f"{', '.join(known)}")
-        for key, value in values.items():
-            if key not in known:
-                raise ConfigError(f"equivalence_law: {key!r} is not a term of the law; allowed: {', '.join(known)}")
-            low, high, what = RANGES[key]
-            number = isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
-            if not (number and low <= value <= high and (key != "equivalence_factor" or value > 0.0)):
-                raise ConfigError(f"equivalence_law: {key} = {value!r} is not allowed: expected {what}")
-        missing = [k for k in known if k not in values] if base is None else []
-        if missing:
-            raise ConfigError(f"equivalence_law: {', '.join(missing)} missing (a vehicle without a shipped ECMS "
-                              "law needs all six terms)")
-        start = {} if base is None else {k: getattr(base, k) for k in known}
-        return cls(**{**start, **{k: float(v) for k, v in values.items()}})
-
-
-RANGES = {  # term: (low, high, what is allowed), as agents/ecms.py's EcmsConfig checks them
-    "equivalence_factor": (0.0, math.inf, "a finite number > 0"),
-    "soc_gain": (0.0, math.inf, "a finite number >= 0"),
-    "soc_integral_gain": (0.0, math.inf, "a finite number >= 0"),
-    "soc_integral_limit": (0.0, math.inf, "a finite number >= 0"),
-    "soc_target": (0.0, 1.0, "a number from 0 to 1"),
-    "regen_reserve": (0.0, 1.0, "a number from 0 to 1"),
-}
+                              f"{', '.join(f.name for f in fields(cls))}")
+        return load(cls, {**({} if base is None else asdict(base)), **values}, "equivalence_law")
 
 
 # The shipped ECMS's law per vehicle (agents/ecms.yaml, tuned by scripts/tune_ecms.py; a test keeps
@@ -75,12 +52,7 @@ SHIPPED_LAWS = {
 def shipped_law(vehicle_name: str, overrides: Mapping | None = None) -> EquivalenceLaw:
     """The shipped law of a vehicle, with ``overrides``; a vehicle without one needs all six terms."""
     base = SHIPPED_LAWS.get(vehicle_name)
-    if base is None and isinstance(overrides, Mapping):
-        missing = [f.name for f in fields(EquivalenceLaw) if f.name not in overrides]
-        if missing:
-            raise ConfigError(f"vehicle {vehicle_name!r} has no shipped ECMS law (shipped: {', '.join(SHIPPED_LAWS)}): "
-                              f"give equivalence_law with {', '.join(missing)}")
-    if base is None and overrides is None:
+    if base is None and (not isinstance(overrides, Mapping) or set(overrides) < {f.name for f in fields(EquivalenceLaw)}):
         raise ConfigError(f"vehicle {vehicle_name!r} has no shipped ECMS law (shipped: {', '.join(SHIPPED_LAWS)}): "
                           f"give equivalence_law with all of {', '.join(f.name for f in fields(EquivalenceLaw))}")
     return EquivalenceLaw.from_mapping({} if overrides is None else overrides, base)

@@ -38,17 +38,17 @@ def test_a_constant_action_drives_as_ecms_with_that_constant_factor():
     assert sum(r[0] > 0 for r in requests) > 10  # the engine ran
 
 
-def batch_against_single_envs(mode: str, **extra) -> PowerSplitHEVVectorEnv:
-    """Two vehicles of ``mode`` batched and as single envs, 40 random steps equal to the last bit
-    (tests.envs.test_vector's comparison); the batch, for more checks."""
+def batch_against_single_envs(mode: str, steps: int = 40, seed: int = 5, **extra) -> PowerSplitHEVVectorEnv:
+    """Two vehicles of ``mode`` batched and as single envs, ``steps`` random steps equal to the last
+    bit (tests.envs.test_vector's comparison); the batch, for more checks."""
     from tests.envs.test_vector import assert_same
 
     kw = dict(cycle=CYCLE, action_mode=mode, randomize={"soc_initial": (0.5, 0.7)}, **extra)
     vec = PowerSplitHEVVectorEnv(2, **kw)
     ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
     assert_same(vec.reset(seed=4), ref.reset(seed=4))
-    rng = np.random.default_rng(5)
-    for t in range(40):
+    rng = np.random.default_rng(seed)
+    for t in range(steps):
         actions = rng.uniform(-1.0, 1.0, size=(2, *vec.single_action_space.shape)).astype(np.float32)
         assert_same(vec.step(actions), ref.step(actions), f"step {t}")
     return vec
@@ -191,16 +191,7 @@ def test_a_rejected_action_leaves_the_law_and_the_episode_as_they_were():
 def test_the_residual_law_restarts_with_each_episode_of_the_batch():
     """Over three stop-and-go episodes per vehicle (153 steps each, next-step autoreset) the
     batch's observations and rewards equal single envs' to the last bit."""
-    from tests.envs.test_vector import assert_same
-
-    kw = dict(cycle=CYCLE, action_mode="equivalence_residual", randomize={"soc_initial": (0.5, 0.7)})
-    vec = PowerSplitHEVVectorEnv(2, **kw)
-    ref = gym.vector.SyncVectorEnv([lambda: PowerSplitHEVEnv(**kw) for _ in range(2)])
-    assert_same(vec.reset(seed=4), ref.reset(seed=4))
-    rng = np.random.default_rng(6)
-    for t in range(3 * 154):
-        actions = rng.uniform(-1.0, 1.0, size=(2, 1)).astype(np.float32)
-        assert_same(vec.step(actions), ref.step(actions), f"step {t}")
+    batch_against_single_envs("equivalence_residual", steps=3 * 154, seed=6)
 
 
 def test_the_shipped_laws_are_the_shipped_ecms_settings():
@@ -217,15 +208,15 @@ def test_bad_equivalence_laws_are_refused():
 
     with pytest.raises(ConfigError, match="does not take it"):
         PowerSplitHEVEnv(action_mode="equivalence_factor", equivalence_law={"soc_gain": 10.0})
-    with pytest.raises(ConfigError, match="'soc_gian' is not a term of the law; allowed: equivalence_factor"):
+    with pytest.raises(ConfigError, match="equivalence_law: soc_gian is not a known key; did you mean 'soc_gain'"):
         PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law={"soc_gian": 10.0})
-    with pytest.raises(ConfigError, match="soc_gain = -1 is not allowed: expected a finite number >= 0"):
+    with pytest.raises(ConfigError, match="soc_gain = -1 is not allowed: expected a number >= 0"):
         PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law={"soc_gain": -1})
-    with pytest.raises(ConfigError, match="soc_target = 7.0 is not allowed: expected a number from 0 to 1"):
+    with pytest.raises(ConfigError, match="soc_target = 7.0 is not allowed: expected a number >= 0 and <= 1"):
         shipped_law("escape_hybrid_2005", {"soc_target": 7.0})
-    with pytest.raises(ConfigError, match="equivalence_factor = inf is not allowed: expected a finite number > 0"):
+    with pytest.raises(ConfigError, match="equivalence_factor = inf is not allowed: expected a finite value, a number > 0"):
         shipped_law("escape_hybrid_2005", {"equivalence_factor": float("inf")})
-    with pytest.raises(ConfigError, match="'my_car' has no shipped ECMS law .* give equivalence_law with soc_integral_gain"):
+    with pytest.raises(ConfigError, match="'my_car' has no shipped ECMS law .* give equivalence_law with all of equivalence_factor"):
         shipped_law("my_car", {"equivalence_factor": 2.5, "soc_gain": 10.0})
     with pytest.raises(ConfigError, match="equivalence_factor = 'x' is not allowed"):
         shipped_law("my_car", {"equivalence_factor": "x", "soc_gain": 1, "soc_integral_gain": 0, "soc_integral_limit": 0,
