@@ -76,7 +76,7 @@ def _label(env, dp: DynamicProgramming, inputs) -> np.ndarray:
     if env.actions.mode == "equivalence_factor":
         return np.array([np.clip(2.0 * (s - low) / (high - low) - 1.0, -1.0, 1.0)], dtype=np.float32)
     if env.actions.mode == "equivalence_residual":  # the change to the law's factor of this step
-        base = env._chooser.law.peek(inputs.speed_mps, inputs.soc)
+        base = env._chooser.law.peek(inputs.speed_mps, inputs.soc, inputs.warm_up)
         return np.array([np.clip((s - base) / RESIDUAL_RANGE, -1.0, 1.0)], dtype=np.float32)
     # equivalence_factor_soc: the base factor at the middle of its range where the reference can
     # make up the rest (s = s0 + G (reference - soc)), the reference at its bound and s0 the rest beyond

@@ -9,7 +9,9 @@ Each control step it sets the equivalence factor by the adaptive law of
 and takes the operating point of least ``fuel power + s * battery chemical power`` over its
 candidate set, with start/stop hysteresis (``hev_env.control.equivalent_fuel``, the minimisation
 the environment's ``equivalence_factor`` action design uses too). The SOC feedback (proportional
-plus a slow, bounded integral that adapts s0 to the cycle) makes it charge-sustaining. The target
+plus a slow, bounded integral that adapts s0 to the cycle) makes it charge-sustaining; while a
+cold engine is held on to warm up it rests (``warm_up_feedback``), so that the energy the engine
+must make then is stored for later electric driving instead of refused. The target
 is lowered at speed by the share of the kinetic energy braking will return; what braking returns
 varies (0.3-0.6 of it on the built-in cycles' last stops), and a cycle may end after any stop, so
 the feedback is stiff enough to end each of its twenty training cycles (mixed and urban random
@@ -41,6 +43,8 @@ class EcmsConfig:
     soc_integral_limit: float = non_negative()
     soc_target: float = number(0.0, 1.0)
     regen_reserve: float = number(0.0, 1.0)
+    warm_up_feedback: float = number(0.0, 1.0)
+    warm_up_release_s: float = non_negative()
     power_levels: int = number(2, 200, integer=True)
     candidate_min_power_w: float = non_negative()
     start_penalty_g: float = non_negative()
@@ -75,7 +79,7 @@ class ECMS(Configured, SupervisoryController):
 
     def equivalence(self, s: SupervisoryInput) -> float:
         """The equivalence factor s for this step (advances the integral term)."""
-        return self.law(s.speed_mps, s.soc)
+        return self.law(s.speed_mps, s.soc, s.warm_up)
 
     def act(self, s: SupervisoryInput) -> SupervisoryCommand:
         return self.chooser.choose(s, self.equivalence(s))

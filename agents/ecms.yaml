@@ -10,6 +10,8 @@ soc_integral_gain: 0.003     # EST s += soc_integral_gain * integral (target - s
 soc_integral_limit: 0.5      # EST bound on the integral term of s (anti-windup)
 soc_target: 0.60
 regen_reserve: 0.6           # EST lower the SOC target at speed by this share of the kinetic energy (braking returns 0.3-0.6 of it)
+warm_up_feedback: 0.0        # share of the SOC feedback acting while a cold engine is held on (0: none; store what it must make)
+warm_up_release_s: 150.0     # EST [s] time constant over which the SOC stored above the target in the warm-up is spent (0: at once)
 power_levels: 24             # engine power candidates between the minimum and the engine's peak (the DP: 48)
 candidate_min_power_w: 4000  # smallest engine power candidate (as the DP's)
 start_penalty_g: 0.1         # EST start once engine-on's accumulated cost advantage reaches this fuel equivalent
@@ -17,3 +19,4 @@ stop_penalty_g: 0.2          # EST stop once engine-off's accumulated advantage 
 vehicles:                    # per-vehicle entries, applied over the ones above
   prius_2010:
     equivalence_factor: 2.75 # EST: the first tuning's; the twenty-cycle search ranks it 0.02 % behind its winner, so it stays
+    warm_up_release_s: 200.0 # EST: the search's best for these terms (and for its winner's)

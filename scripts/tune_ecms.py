@@ -34,7 +34,8 @@ import hev_env
 
 from hev_agents.ecms import ECMS, load_ecms_config
 
-KEYS = ("equivalence_factor", "soc_gain", "soc_integral_gain", "regen_reserve")
+KEYS = ("equivalence_factor", "soc_gain", "soc_integral_gain", "regen_reserve", "warm_up_feedback",
+        "warm_up_release_s")
 
 
 def _cycles(text: str) -> list[str]:
@@ -72,13 +73,16 @@ def main():
     parser.add_argument("--soc-gain", default="20,28")
     parser.add_argument("--soc-integral-gain", default="0.003,0.03,0.1")
     parser.add_argument("--regen-reserve", default="0.5,0.6,0.7")
+    parser.add_argument("--warm-up-feedback", default="0")
+    parser.add_argument("--warm-up-release", default="0", help="warm_up_release_s values [s]")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
     cycles = _cycles(args.cycles)
     grid = [dict(zip(KEYS, values)) for values in itertools.product(
         _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),
-        _floats(args.regen_reserve))]
+        _floats(args.regen_reserve), _floats(args.warm_up_feedback),
+        _floats(args.warm_up_release))]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_run, [(args.vehicle, cycles, g) for g in grid]))
     fuel = np.array([[r[0] for r in out] for _, out in results])

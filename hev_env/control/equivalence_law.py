@@ -9,11 +9,19 @@ with the integral bounded by +-``soc_integral_limit`` (anti-windup) and s floore
 target is ``soc_target`` at rest, lowered at speed by the share ``regen_reserve`` of the car's
 kinetic energy (``SocTarget``): braking will bring that charge back. The proportional term keeps
 the battery charge-sustaining; the slow integral adapts s0 to the cycle.
+
+While the low-level control holds a cold engine on to warm it up, only the share
+``warm_up_feedback`` of both feedback terms acts (the shipped laws: none, s = s0 + integral held).
+The engine runs then whatever the factor says, so the energy it makes beyond the wheels' need is
+stored at the cycle's own price instead of being refused because the SOC is above target; the
+feedback spends the surplus once the engine is warm. On cold cycles this is worth 1.5-3 % of fuel
+(NEDC, WLTC) and up to 8 % on short urban ones (docs/model.md §14).
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, fields
+import math
+from dataclasses import MISSING, asdict, dataclass, fields
 from typing import Mapping
 
 from ..errors import ConfigError
@@ -31,10 +39,16 @@ class EquivalenceLaw:
     soc_integral_limit: float = non_negative()
     soc_target: float = number(0.0, 1.0)  # at rest
     regen_reserve: float = number(0.0, 1.0)  # share of the kinetic energy kept free at speed
+    # share of the feedback acting while a cold engine is held on; 1 (the law before this term, so
+    # that a policy recording six terms drives as it was trained) unless given
+    warm_up_feedback: float = number(0.0, 1.0, default=1.0)
+    # [s] time constant over which the SOC the warm-up stored above the target is spent (0: at
+    # once, by the feedback; the default, as before this term)
+    warm_up_release_s: float = non_negative(default=0.0)
 
     @classmethod
     def from_mapping(cls, values: Mapping, base: "EquivalenceLaw | None" = None) -> "EquivalenceLaw":
-        """``base`` with the entries of ``values`` over it (with no base, ``values`` gives all six)."""
+        """``base`` with the entries of ``values`` over it (with no base, ``values`` gives every term without a default)."""
         if not isinstance(values, Mapping):
             raise ConfigError(f"equivalence_law = {str(values)[:60]} is not allowed: expected a mapping of "
                               f"{', '.join(f.name for f in fields(cls))}")
@@ -44,43 +58,56 @@ class EquivalenceLaw:
 # The shipped ECMS's law per vehicle (agents/ecms.yaml, tuned by scripts/tune_ecms.py; a test keeps
 # them equal): the base of equivalence_residual for these vehicles.
 SHIPPED_LAWS = {
-    "escape_hybrid_2005": EquivalenceLaw(2.95, 28.0, 0.003, 0.5, 0.60, 0.6),
-    "prius_2010": EquivalenceLaw(2.75, 28.0, 0.003, 0.5, 0.60, 0.6),
+    "escape_hybrid_2005": EquivalenceLaw(2.95, 28.0, 0.003, 0.5, 0.60, 0.6, 0.0, 150.0),
+    "prius_2010": EquivalenceLaw(2.75, 28.0, 0.003, 0.5, 0.60, 0.6, 0.0, 200.0),
 }
 
 
 def shipped_law(vehicle_name: str, overrides: Mapping | None = None) -> EquivalenceLaw:
-    """The shipped law of a vehicle, with ``overrides``; a vehicle without one needs all six terms."""
+    """The shipped law of a vehicle, with ``overrides``; a vehicle without one needs every term
+    that has no default."""
     base = SHIPPED_LAWS.get(vehicle_name)
-    if base is None and (not isinstance(overrides, Mapping) or set(overrides) < {f.name for f in fields(EquivalenceLaw)}):
+    required = [f.name for f in fields(EquivalenceLaw) if f.default is MISSING]
+    if base is None and (not isinstance(overrides, Mapping) or not set(required) <= set(overrides)):
         raise ConfigError(f"vehicle {vehicle_name!r} has no shipped ECMS law (shipped: {', '.join(SHIPPED_LAWS)}): "
-                          f"give equivalence_law with all of {', '.join(f.name for f in fields(EquivalenceLaw))}")
+                          f"give equivalence_law with all of {', '.join(required)}")
     return EquivalenceLaw.from_mapping({} if overrides is None else overrides, base)
 
 
 class AdaptiveEquivalence:
-    """The law's factor, step by step (see the module docstring); :meth:`reset` clears the integral."""
+    """The law's factor, step by step (see the module docstring); :meth:`reset` clears its state
+    (the integral, and the warm-up's surplus being released)."""
 
     def __init__(self, vehicle, law: EquivalenceLaw, control_dt_s: float):
         self.law, self.dt = law, float(control_dt_s)
         self._target = SocTarget.for_vehicle(vehicle, law.soc_target, law.regen_reserve)
+        tau = law.warm_up_release_s
+        self._keep = math.exp(-self.dt / tau) if tau > 0.0 else 0.0  # of the surplus, per step
         self.reset()
 
     def reset(self) -> None:
-        self._integral = 0.0
+        self._state = (0.0, 0.0, False)  # integral, surplus above the target, warming up last step
 
-    def __call__(self, speed_mps: float, soc: float) -> float:
-        """The factor s for this step (advances the integral term)."""
-        s, self._integral = self._step(speed_mps, soc)
+    def __call__(self, speed_mps: float, soc: float, warm_up: bool = False) -> float:
+        """The factor s for this step (advances the law's state); ``warm_up``: the low-level
+        control holds the cold engine on (``SupervisoryInput.warm_up``)."""
+        s, self._state = self._step(speed_mps, soc, warm_up)
         return s
 
-    def peek(self, speed_mps: float, soc: float) -> float:
-        """The factor this step would give, the integral left where it is (a label's base)."""
-        return self._step(speed_mps, soc)[0]
+    def peek(self, speed_mps: float, soc: float, warm_up: bool = False) -> float:
+        """The factor this step would give, the law's state left where it is (a label's base)."""
+        return self._step(speed_mps, soc, warm_up)[0]
 
-    def _step(self, speed_mps: float, soc: float) -> tuple[float, float]:
+    def _step(self, speed_mps: float, soc: float, warm_up: bool) -> tuple[float, tuple]:
         c = self.law
-        error = self._target(speed_mps) - soc
+        integral, surplus, was_warming = self._state
+        target = self._target(speed_mps)
+        if was_warming and not warm_up and self._keep:  # the warm-up just ended: release what it stored slowly
+            surplus = max(soc - target, 0.0)
+        error = target + surplus - soc
+        if warm_up:
+            error *= c.warm_up_feedback
         lim = c.soc_integral_limit
-        integral = min(max(self._integral + c.soc_integral_gain * error * self.dt, -lim), lim)
-        return max(c.equivalence_factor + c.soc_gain * error + integral, 0.0), integral
+        integral = min(max(integral + c.soc_integral_gain * error * self.dt, -lim), lim)
+        s = max(c.equivalence_factor + c.soc_gain * error + integral, 0.0)
+        return s, (integral, surplus * self._keep, warm_up)

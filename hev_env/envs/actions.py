@@ -245,7 +245,7 @@ class FactorChooser:
     def choose(self, inputs, action) -> SupervisoryCommand:
         s = self.actions.equivalence(action, inputs.soc)  # (checked before the law's integral moves)
         if self.law is not None:
-            s = max(self.law(inputs.speed_mps, inputs.soc) + s, 0.0)
+            s = max(self.law(inputs.speed_mps, inputs.soc, inputs.warm_up) + s, 0.0)
         if self.share < 1.0 and self.factor is not None:
             s = self.factor + (s - self.factor) * self.share
         self.factor = s

@@ -73,9 +73,11 @@ def test_a_trained_policy_of_this_design_drives_through_the_same_minimisation(tm
 
 
 def soc_feedback_ecms(s0: float, reference: float) -> ECMS:
-    """ECMS with proportional SOC feedback to a fixed reference (no integral, no lowering at speed)."""
+    """ECMS with proportional SOC feedback to a fixed reference (no integral, no lowering at speed,
+    the feedback acting through the warm-up as well)."""
     return ECMS(dataclasses.replace(load_ecms_config(), equivalence_factor=s0, soc_gain=20.0, soc_integral_gain=0.0,
-                                    soc_target=reference, regen_reserve=0.0))
+                                    soc_target=reference, regen_reserve=0.0, warm_up_feedback=1.0,
+                                    warm_up_release_s=0.0))
 
 
 def test_with_its_soc_reference_a_constant_action_is_ecms_with_those_settings():
@@ -166,6 +168,16 @@ def test_the_batch_and_a_residual_policy_agree_with_single_envs_and_ecms(tmp_pat
     config = dataclasses.replace(load_ecms_config(), **{**old, "equivalence_factor": 2.65 + 0.3})
     want = hev_env.simulate(cycle=CYCLE, controller=ECMS(config)).metrics["fuel_kg"]
     assert learned.metrics["fuel_kg"] == pytest.approx(want, rel=1e-9)
+    # one recorded before the law had its warm-up terms (six terms) keeps its feedback through the warm-up
+    six = {k: v for k, v in whole.items() if not k.startswith("warm_up")}
+    export_layers(tmp_path / "d", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None,
+                  {**meta, "env_kwargs": {"action_mode": "equivalence_residual", "equivalence_law": six}})
+    learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "d")).metrics["fuel_kg"]
+    config = dataclasses.replace(load_ecms_config(), equivalence_factor=whole["equivalence_factor"] + 0.3,
+                                 warm_up_feedback=1.0, warm_up_release_s=0.0)
+    assert learned == pytest.approx(hev_env.simulate(cycle=CYCLE, controller=ECMS(config)).metrics["fuel_kg"], rel=1e-9)
+    held = hev_env.simulate(cycle=CYCLE, controller=shifted_ecms(0.3)).metrics["fuel_kg"]
+    assert learned != pytest.approx(held, rel=1e-6)  # (the cold stop-and-go is warm-up throughout)
     # one without a recorded law drives by today's shipped one, and says so
     export_layers(tmp_path / "c", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None,
                   {**meta, "env_kwargs": {"action_mode": "equivalence_residual"}})
@@ -273,12 +285,14 @@ def test_dp_labels_refuse_a_lagged_factor():
 
 
 def test_a_lagged_policy_drives_as_the_lagged_env_and_restarts_each_episode(tmp_path):
-    kw = dict(cycle=CYCLE, action_mode="equivalence_residual", factor_time_constant_s=np.float32(10.0))
+    # a warm engine: while a cold one warms up, the shipped law's factor holds still and a lag has nothing to slow
+    kw = dict(cycle=CYCLE, action_mode="equivalence_residual", factor_time_constant_s=np.float32(10.0), engine_temp_c=90.0)
     env = PowerSplitHEVEnv(**kw)
     first, second = _drive(env, 0.4), _drive(env, 0.4)  # the lag restarts with the episode
     assert first["fuel_kg"] == second["fuel_kg"]
     # with the lag, a0 = 0 is no longer the shipped ECMS: the lag slows its SOC feedback too
-    assert _drive(env, 0.0)["fuel_kg"] != hev_env.simulate(cycle=CYCLE, controller=ECMS()).metrics["fuel_kg"]
+    ecms = hev_env.simulate(cycle=CYCLE, controller=ECMS(), engine_temp_c=90.0).metrics["fuel_kg"]
+    assert _drive(env, 0.0)["fuel_kg"] != pytest.approx(ecms, rel=1e-6)
     weights = [(np.zeros((1, 18)), np.array([0.4]))]
     from hev_agents.policy import with_whole_law
 
@@ -287,7 +301,8 @@ def test_a_lagged_policy_drives_as_the_lagged_env_and_restarts_each_episode(tmp_
                   {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0, "env_kwargs": design})
     learned = LearnedController(tmp_path)
     assert learned.design_kwargs["factor_time_constant_s"] == 10.0  # what hev export-policy records
-    assert hev_env.simulate(cycle=CYCLE, controller=learned).metrics["fuel_kg"] == pytest.approx(first["fuel_kg"], rel=1e-12)
+    assert hev_env.simulate(cycle=CYCLE, controller=learned, engine_temp_c=90.0).metrics["fuel_kg"] == pytest.approx(
+        first["fuel_kg"], rel=1e-12)
 
 
 def test_a_lag_recorded_with_another_design_or_pretraining_is_refused(tmp_path):
