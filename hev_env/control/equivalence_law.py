@@ -11,11 +11,15 @@ kinetic energy (``SocTarget``): braking will bring that charge back. The proport
 the battery charge-sustaining; the slow integral adapts s0 to the cycle.
 
 While the low-level control holds a cold engine on to warm it up, only the share
-``warm_up_feedback`` of both feedback terms acts (the shipped laws: none, s = s0 + integral held).
-The engine runs then whatever the factor says, so the energy it makes beyond the wheels' need is
-stored at the cycle's own price instead of being refused because the SOC is above target; the
-feedback spends the surplus once the engine is warm. On cold cycles this is worth 1.5-3 % of fuel
-(NEDC, WLTC) and up to 8 % on short urban ones (docs/model.md §14).
+``warm_up_feedback`` of the error acts in both terms (the shipped laws: none, so s = s0 + the
+integral, held). The engine runs then whatever the factor says, so the energy it makes beyond the
+wheels' need is stored at the cycle's own price instead of being refused as soon as the SOC rises
+above the target. (Holding instead the error the warm-up began with does worse from SOC 0.5 and
+0.7: the factor then ignores how far the SOC moves.) When the warm-up ends, the surplus it left
+above the target is added to the target and released with the time constant
+``warm_up_release_s`` (0: at once): the feedback spends it over the next minutes rather than in
+one electric burst. On the Escape's cold cycles the two are worth about 3 points of % of DP on
+NEDC, 1.3 on WLTC, 1 on the UDDS and FTP-75 and up to 9 on short urban ones (docs/model.md §14).
 """
 
 from __future__ import annotations
@@ -39,11 +43,10 @@ class EquivalenceLaw:
     soc_integral_limit: float = non_negative()
     soc_target: float = number(0.0, 1.0)  # at rest
     regen_reserve: float = number(0.0, 1.0)  # share of the kinetic energy kept free at speed
-    # share of the feedback acting while a cold engine is held on; 1 (the law before this term, so
-    # that a policy recording six terms drives as it was trained) unless given
+    # share of the error acting while a cold engine is held on. The defaults of this and the next
+    # are the law before they existed, so that a policy recording six terms drives as it was trained.
     warm_up_feedback: float = number(0.0, 1.0, default=1.0)
-    # [s] time constant over which the SOC the warm-up stored above the target is spent (0: at
-    # once, by the feedback; the default, as before this term)
+    # [s] time constant over which the SOC the warm-up left above the target is spent (0: at once)
     warm_up_release_s: float = non_negative(default=0.0)
 
     @classmethod
