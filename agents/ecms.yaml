@@ -4,6 +4,7 @@
 # scripts/tune_ecms.py [--vehicle prius_2010] reproduces the search); checked on the built-in cycles
 # and on 22 other random ones, synthetic:1 .. 6 and 1001 .. 1006, urban:1 .. 6 and 1001 .. 1004 (README).
 # The first tuning, on the mixed cycles alone (2.65, 20, reserve 0.5), ended 6 of those 22 beyond 0.02.
+# The warm-up terms were searched afterwards, the others kept (docs/model.md §14, scripts/tune_ecms.py).
 equivalence_factor: 2.95     # EST s0: J of fuel per J of battery chemical energy (the DP's costate at SOC 0.6 on ftp75: about 2.8)
 soc_gain: 28.0               # EST s += soc_gain (target - soc): proportional SOC feedback (weaker ends long cycles off target)
 soc_integral_gain: 0.003     # EST s += soc_integral_gain * integral (target - soc) dt [1/s]: adapts s0 to the cycle

@@ -4,7 +4,7 @@ settings that end every training cycle within ``--soc-band`` of its initial SOC.
 
     python scripts/tune_ecms.py [--vehicle escape_hybrid_2005] [--cycles synthetic:100..109,urban:100..109]
         [--equivalence-factor 2.65,2.8,2.95] [--soc-gain 20,28] [--soc-integral-gain 0.003,0.03,0.1]
-        [--regen-reserve 0.5,0.6,0.7]
+        [--regen-reserve 0.5,0.6,0.7] [--warm-up-feedback 0] [--warm-up-release 150,200]
 
 The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
 driving) that no benchmark or validation uses; check the winner on the built-in cycles and other
@@ -19,6 +19,14 @@ The shipped settings: the Escape's from the default grid, refined with ``--equiv
 (the same winner). The Prius's search, ``--vehicle prius_2010 --equivalence-factor 2.75,2.95,3.1
 --soc-gain 28,34,40 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7``, ranks its first settings
 (2.75, 28, 0.6) second, 0.02 % behind the winner (2.95, 28, 0.7): within that, they were kept.
+The warm-up terms (``warm_up_feedback``, ``warm_up_release_s``; docs/model.md §14) came after:
+``--warm-up-feedback 0,0.1,0.25,0.5,1`` at the Escape's settings ranks 0 first, and
+``--equivalence-factor 2.8,2.95,3.1 --soc-gain 20,28,34 --soc-integral-gain 0.003
+--regen-reserve 0.5,0.6,0.7 --warm-up-release 100,150,200`` keeps the Escape's s0, kp and reserve
+with a release of 150 s (200 s ends a cycle 0.016 off); the Prius's ``--equivalence-factor
+2.75,2.95 --soc-gain 28,34 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7 --warm-up-release
+0,100,150,200`` again ranks its settings 0.02 % behind (2.95, 28, 0.7), both at 200 s (250 s and
+longer end a cycle beyond the band).
 """
 
 from __future__ import annotations
@@ -74,7 +82,7 @@ def main():
     parser.add_argument("--soc-integral-gain", default="0.003,0.03,0.1")
     parser.add_argument("--regen-reserve", default="0.5,0.6,0.7")
     parser.add_argument("--warm-up-feedback", default="0")
-    parser.add_argument("--warm-up-release", default="0", help="warm_up_release_s values [s]")
+    parser.add_argument("--warm-up-release", default="150,200", help="warm_up_release_s values [s]")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
