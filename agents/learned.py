@@ -137,7 +137,7 @@ class LearnedController(SupervisoryController):
         self._actions = _action_map(vehicle, gym_space, self._min_power_w, self._mode)
         self._chooser = None
         if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
-            from hev_env.control.equivalence_law import EquivalenceLaw, shipped_law
+            from hev_env.control.equivalence_law import shipped_law
             from hev_env.envs.actions import FactorChooser, check_time_constant
 
             law = None
@@ -146,12 +146,10 @@ class LearnedController(SupervisoryController):
                 if recorded is None:  # (every hev train, rllib and export-policy run records it)
                     warnings.warn(f"{self.name}: the policy records no equivalence_law; it drives by the shipped "
                                   f"ECMS law of {vehicle.name}, which may not be the one it was trained on", stacklevel=2)
-                    law = shipped_law(vehicle.name)
-                else:  # whole, as trained: a term added since takes its default (the law before it)
-                    try:
-                        law = EquivalenceLaw.from_mapping(recorded)
-                    except ConfigError as exc:
-                        raise ConfigError(f"{self.policy.source}: {exc}") from None
+                try:  # a recorded law is whole: a term added since takes its default (the law before it)
+                    law = shipped_law(vehicle.name, recorded)
+                except ConfigError as exc:
+                    raise ConfigError(f"{self.policy.source}: {exc}") from None
             try:
                 lag_s = check_time_constant(self._lag_s, self._actions)
             except ConfigError as exc:

@@ -73,8 +73,9 @@ class Policy:
 
 def with_whole_law(env_kwargs, vehicle_name: str) -> dict:
     """``env_kwargs`` with, for the ``equivalence_residual`` design, the whole ECMS law it drives
-    by (the vehicle's shipped law with the given terms over it), so that a run, and the policy it
-    saves, keep the law they trained on when the shipped one is re-tuned."""
+    by (``shipped_law``'s reading of the given terms: a whole law as it is, fewer terms over the
+    vehicle's shipped law), so that a run, and the policy it saves, keep the law they trained on
+    when the shipped one is re-tuned."""
     from dataclasses import asdict
 
     from hev_env.control.equivalence_law import shipped_law

@@ -1,10 +1,12 @@
 """The search behind agents/ecms.yaml: ECMS's equivalence factor, SOC feedback (proportional and
-integral) and regeneration reserve on training cycles, ranked by SOC-corrected fuel among the
-settings that end every training cycle within ``--soc-band`` of its initial SOC.
+integral), regeneration reserve, warm-up terms and start/stop penalties on training cycles,
+ranked by SOC-corrected fuel among the settings that end every training cycle within
+``--soc-band`` of its initial SOC.
 
     python scripts/tune_ecms.py [--vehicle escape_hybrid_2005] [--cycles synthetic:100..109,urban:100..109]
         [--equivalence-factor 2.65,2.8,2.95] [--soc-gain 20,28] [--soc-integral-gain 0.003,0.03,0.1]
         [--regen-reserve 0.5,0.6,0.7] [--warm-up-feedback 0] [--warm-up-release 150,200]
+        [--start-penalty 0.1] [--stop-penalty 0.2]
 
 The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
 driving) that no benchmark or validation uses; check the winner on the built-in cycles and other
@@ -14,19 +16,24 @@ urban:1..6, and synthetic:1001..1006 and urban:1001..1004, the learned policies'
 cycles; those checks decided only whether to adopt a search's winner over the first tuning's
 settings).
 
-The shipped settings: the Escape's from the default grid, refined with ``--equivalence-factor
+The shipped settings, searched before the warm-up terms existed (add ``--warm-up-feedback 1
+--warm-up-release 0`` to repeat these two): the Escape's from the default grid, refined with ``--equivalence-factor
 2.95,3.1,3.25 --soc-gain 24,28,34 --soc-integral-gain 0.003,0.03 --regen-reserve 0.55,0.6,0.65``
 (the same winner). The Prius's search, ``--vehicle prius_2010 --equivalence-factor 2.75,2.95,3.1
 --soc-gain 28,34,40 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7``, ranks its first settings
 (2.75, 28, 0.6) second, 0.02 % behind the winner (2.95, 28, 0.7): within that, they were kept.
 The warm-up terms (``warm_up_feedback``, ``warm_up_release_s``; docs/model.md §14) came after:
-``--warm-up-feedback 0,0.1,0.25,0.5,1`` at the Escape's settings ranks 0 first, and
+``--warm-up-feedback 0,0.1,0.25,0.5,1 --warm-up-release 0`` at the Escape's settings ranks 0
+first, and
 ``--equivalence-factor 2.8,2.95,3.1 --soc-gain 20,28,34 --soc-integral-gain 0.003
 --regen-reserve 0.5,0.6,0.7 --warm-up-release 100,150,200`` keeps the Escape's s0, kp and reserve
 with a release of 150 s (200 s ends a cycle 0.016 off); the Prius's ``--equivalence-factor
 2.75,2.95 --soc-gain 28,34 --soc-integral-gain 0.003 --regen-reserve 0.6,0.7 --warm-up-release
 0,100,150,200`` again ranks its settings 0.02 % behind (2.95, 28, 0.7), both at 200 s (250 s and
-longer end a cycle beyond the band).
+longer end a cycle beyond the band). The start/stop penalties at the Escape's settings
+(``--start-penalty 0.1,0.3,0.6 --stop-penalty 0.2,0.5,1 --warm-up-release 150``) change the fuel
+by at most 0.11 % among the settings within the band, and the shipped 0.1 g and 0.2 g rank first
+(0.1 g and 0.5 g: 23 starts a cycle against 30, for 0.02 % more fuel).
 """
 
 from __future__ import annotations
@@ -43,7 +50,7 @@ import hev_env
 from hev_agents.ecms import ECMS, load_ecms_config
 
 KEYS = ("equivalence_factor", "soc_gain", "soc_integral_gain", "regen_reserve", "warm_up_feedback",
-        "warm_up_release_s")
+        "warm_up_release_s", "start_penalty_g", "stop_penalty_g")
 
 
 def _cycles(text: str) -> list[str]:
@@ -83,6 +90,8 @@ def main():
     parser.add_argument("--regen-reserve", default="0.5,0.6,0.7")
     parser.add_argument("--warm-up-feedback", default="0")
     parser.add_argument("--warm-up-release", default="150,200", help="warm_up_release_s values [s]")
+    parser.add_argument("--start-penalty", default="0.1", help="start_penalty_g values [g]")
+    parser.add_argument("--stop-penalty", default="0.2", help="stop_penalty_g values [g]")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
@@ -90,7 +99,7 @@ def main():
     grid = [dict(zip(KEYS, values)) for values in itertools.product(
         _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),
         _floats(args.regen_reserve), _floats(args.warm_up_feedback),
-        _floats(args.warm_up_release))]
+        _floats(args.warm_up_release), _floats(args.start_penalty), _floats(args.stop_penalty))]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_run, [(args.vehicle, cycles, g) for g in grid]))
     fuel = np.array([[r[0] for r in out] for _, out in results])

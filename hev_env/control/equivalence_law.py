@@ -35,7 +35,8 @@ from .supervisory import SocTarget
 
 @dataclass(frozen=True)
 class EquivalenceLaw:
-    """The law's terms, checked as agents/ecms.py's EcmsConfig checks the same names."""
+    """The law's terms, checked as agents/ecms.py's EcmsConfig checks the same names (which
+    requires the two warm-up terms too: an ECMS file says what it wants)."""
 
     equivalence_factor: float = positive()  # s0: J of fuel per J of battery chemical energy
     soc_gain: float = non_negative()  # ds / d(target - soc)
@@ -61,20 +62,27 @@ class EquivalenceLaw:
 # The shipped ECMS's law per vehicle (agents/ecms.yaml, tuned by scripts/tune_ecms.py; a test keeps
 # them equal): the base of equivalence_residual for these vehicles.
 SHIPPED_LAWS = {
-    "escape_hybrid_2005": EquivalenceLaw(2.95, 28.0, 0.003, 0.5, 0.60, 0.6, 0.0, 150.0),
-    "prius_2010": EquivalenceLaw(2.75, 28.0, 0.003, 0.5, 0.60, 0.6, 0.0, 200.0),
+    "escape_hybrid_2005": EquivalenceLaw(
+        equivalence_factor=2.95, soc_gain=28.0, soc_integral_gain=0.003, soc_integral_limit=0.5, soc_target=0.60,
+        regen_reserve=0.6, warm_up_feedback=0.0, warm_up_release_s=150.0),
+    "prius_2010": EquivalenceLaw(
+        equivalence_factor=2.75, soc_gain=28.0, soc_integral_gain=0.003, soc_integral_limit=0.5, soc_target=0.60,
+        regen_reserve=0.6, warm_up_feedback=0.0, warm_up_release_s=200.0),
 }
+REQUIRED = tuple(f.name for f in fields(EquivalenceLaw) if f.default is MISSING)
 
 
 def shipped_law(vehicle_name: str, overrides: Mapping | None = None) -> EquivalenceLaw:
-    """The shipped law of a vehicle, with ``overrides``; a vehicle without one needs every term
-    that has no default."""
+    """The law a vehicle drives by, given ``overrides``: with every term that has no default, a
+    whole law of its own (what a trained policy or a run's config records; a term it lacks takes
+    its default, the law before that term existed); otherwise the vehicle's shipped law with these
+    terms changed (a vehicle without one must give a whole law)."""
+    whole = isinstance(overrides, Mapping) and set(REQUIRED) <= set(overrides)
     base = SHIPPED_LAWS.get(vehicle_name)
-    required = [f.name for f in fields(EquivalenceLaw) if f.default is MISSING]
-    if base is None and (not isinstance(overrides, Mapping) or not set(required) <= set(overrides)):
+    if base is None and not whole:
         raise ConfigError(f"vehicle {vehicle_name!r} has no shipped ECMS law (shipped: {', '.join(SHIPPED_LAWS)}): "
-                          f"give equivalence_law with all of {', '.join(required)}")
-    return EquivalenceLaw.from_mapping({} if overrides is None else overrides, base)
+                          f"give equivalence_law with all of {', '.join(REQUIRED)}")
+    return EquivalenceLaw.from_mapping({} if overrides is None else overrides, None if whole else base)
 
 
 class AdaptiveEquivalence:

@@ -177,8 +177,10 @@ class PowerSplitHEVEnv(gym.Env):
       ``"equivalence_residual"`` (above).
     * ``equivalence_law``: with ``equivalence_residual``, terms of the adaptive law to change
       (``equivalence_factor``, ``soc_gain``, ``soc_integral_gain``, ``soc_integral_limit``,
-      ``soc_target``, ``regen_reserve``, and ``warm_up_feedback``, default 1); a vehicle without a
-      shipped ECMS needs all but the last.
+      ``soc_target``, ``regen_reserve``, ``warm_up_feedback``, ``warm_up_release_s``). With all of
+      the first six it is a whole law (what a trained run records), the two warm-up terms it lacks
+      at their defaults 1 and 0 (the law before they existed); with fewer, they change the
+      vehicle's shipped law; a vehicle without a shipped ECMS needs the first six.
     * ``factor_time_constant_s``: with the equivalence designs, the time constant [s] of a
       first-order lag between the factor the action gives and the one the chooser uses (0, the
       default: none), for a factor that moves slowly. It lags the whole factor (with
