@@ -14,7 +14,7 @@ policy_kwargs:
   log_std_init: -1.6
 normalize: true
 n_envs: 16
-total_timesteps: 1000000
+total_timesteps: 400000
 env_kwargs:
   cycle: random
   training_cycles:
@@ -37,7 +37,16 @@ env_kwargs:
     - 0.9
     - 1.1
   vehicle: prius_2010
-  action_mode: equivalence_factor
+  action_mode: equivalence_residual
+  equivalence_law:
+    equivalence_factor: 2.75
+    soc_gain: 28.0
+    soc_integral_gain: 0.003
+    soc_integral_limit: 0.5
+    soc_target: 0.6
+    regen_reserve: 0.6
+    warm_up_feedback: 0.0
+    warm_up_release_s: 200.0
 eval_cycles:
 - ftp75
 - udds
@@ -54,4 +63,4 @@ validation_cycles:
 eval_freq: 50000
 checkpoint_freq: 50000
 algo: ppo
-seed: 6
+seed: 0
