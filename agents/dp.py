@@ -58,6 +58,7 @@ class DPConfig:
     max_iterations: int = number(1, 30, integer=True, default=10)
     fuel_tolerance: float = number(0.0, 0.1, default=0.003)
     soc_tolerance: float = number(0.0, 0.1, default=0.003)
+    warm_up_prior_extra_w: float = number(0.0, 50000.0, default=0.0)
 
     def check_consistency(self):
         if not self.soc_min + 2 * self.soc_step <= self.soc_max:
@@ -220,7 +221,8 @@ def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
 
 def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, grid: DPConfig | None = None, *,
           engine_temp_c: float | None = None, ambient_temp_c: float = 25.0, soc_final: float | None = None,
-          iterate: bool = True, start_from: DPSolution | None = None, plan_engine_warm: bool = False) -> DPSolution:
+          iterate: bool = True, start_from: DPSolution | None = None, plan_engine_warm: bool = False,
+          warm_up_extra_w: float | None = None) -> DPSolution:
     """The least-fuel policy over ``cycle`` from ``soc_initial`` to ``soc_final`` (default: the
     initial, charge-sustaining), the engine starting at ``engine_temp_c`` (default: the ambient,
     or warm on a cycle that starts warm).
@@ -231,8 +233,27 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
     control step, e.g. to another final SOC) starts from every correction its replays measured,
     and from its temperatures unless given. ``plan_engine_warm`` prices every stage with a warm
     engine (a study of what the engine's temperature in the stage cost is worth:
-    ``scripts/dp_report.py``)."""
+    ``scripts/dp_report.py``).
+
+    A cold start is solved twice, its first stages priced with the engine warming as it would
+    at the wheels' power and at ``warm_up_prior_extra_w`` more (``DPConfig``; 0: once), and the
+    better solution's best replay is the answer: the engine's temperature is not in the DP's
+    state, and how hard the engine works while it warms sets how soon it is warm, so either prior
+    alone can keep the iterations from a plan that charges through the warm-up
+    (``warm_up_extra_w`` solves with one of them)."""
     grid = grid or load_dp_config()
+    if warm_up_extra_w is None:
+        cold = vehicle.engine.thermal is not None and start_from is None and iterate and (
+            (ambient_temp_c if not cycle.warm_start else _warm_c(vehicle)) if engine_temp_c is None
+            else engine_temp_c) < vehicle.engine.thermal.warm_temp_c
+        priors = (0.0, grid.warm_up_prior_extra_w) if cold and grid.warm_up_prior_extra_w > 0.0 else (0.0,)
+        solutions = [solve(vehicle, cycle, control_dt_s, soc_initial, grid, engine_temp_c=engine_temp_c,
+                           ambient_temp_c=ambient_temp_c, soc_final=soc_final, iterate=iterate,
+                           start_from=start_from, plan_engine_warm=plan_engine_warm, warm_up_extra_w=w)
+                     for w in priors]
+        target = soc_initial if soc_final is None else float(soc_final)
+        return min(solutions, key=lambda sol: _score(sol, sol.chosen, target) if sol.iterations and iterate
+                   else (False, 0.0))
     latest = None
     if start_from is not None:
         dt, engine0, ambient0 = start_from.run
@@ -248,7 +269,8 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
             engine_temp_c = _warm_c(vehicle) if cycle.warm_start else ambient_temp_c
         soc = np.arange(grid.soc_min, grid.soc_max + 1e-12, grid.soc_step)
         stages = StageModel(vehicle, cycle, control_dt_s, grid.power_levels, grid.candidate_min_power_w, soc,
-                            engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm)
+                            engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm,
+                            warm_up_extra_w)
     target = soc_initial if soc_final is None else float(soc_final)
     solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c))
 

@@ -78,7 +78,7 @@ class StageModel:
 
     def __init__(self, vehicle, cycle, control_dt_s: float, candidate_levels: int, candidate_min_power_w: float,
                  soc_grid: np.ndarray, engine_temp_c: float, ambient_temp_c: float, start_fuel_prior_kg: float,
-                 plan_engine_warm: bool = False):
+                 plan_engine_warm: bool = False, warm_up_extra_w: float = 0.0):
         self.plan_engine_warm = plan_engine_warm  # a study's switch: price every step with a warm engine
         self.vehicle, self.cycle, self.dt = vehicle, cycle, float(control_dt_s)
         self.model = m = QuasiStaticModel(vehicle)
@@ -94,7 +94,9 @@ class StageModel:
         self.soc_grid = soc_grid
         self.discharge_limit_w, self.charge_limit_w = m.power_limits(soc_grid)
         # before any replay: the engine warms as a controller that keeps it working would warm it
+        # (``warm_up_extra_w`` more: one that charges while it warms, so that it warms sooner)
         wheel_w = np.array([max(m.tractive_power(s, a, gr), 0.0) for s, a, gr in zip(self.speed, self.accel, self.grade)])
+        wheel_w += warm_up_extra_w
         warm = 0.0 if vehicle.engine.thermal is None else vehicle.engine.thermal.warm_temp_c
         temps = warm_up_temperatures_c(vehicle, engine_temp_c, ambient_temp_c, wheel_w, self.dt)[:n] \
             if engine_temp_c < warm else np.full(n, engine_temp_c)
