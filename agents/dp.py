@@ -112,7 +112,8 @@ class DPSolution:
 
     @property
     def solve_time_s(self) -> float:
-        """Solves and replays, all iterations."""
+        """Solves and replays, all iterations of this solution (not the other warm-up prior's
+        solve a cold start also ran)."""
         return sum(i.solve_time_s + i.replay_time_s for i in self.iterations)
 
     def marginal_fuel_kg_per_soc(self) -> float:
