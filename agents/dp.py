@@ -58,7 +58,7 @@ class DPConfig:
     max_iterations: int = number(1, 30, integer=True, default=10)
     fuel_tolerance: float = number(0.0, 0.1, default=0.003)
     soc_tolerance: float = number(0.0, 0.1, default=0.003)
-    warm_up_prior_extra_w: float = number(0.0, 50000.0, default=0.0)
+    warm_up_prior_extra_w: float = number(0.0, 50000.0, default=5000.0)
 
     def check_consistency(self):
         if not self.soc_min + 2 * self.soc_step <= self.soc_max:
@@ -104,6 +104,7 @@ class DPSolution:
     chosen_index: int = 0  # the iteration whose policy this is: the best replay, priced to the target
     run: tuple = ()  # (control step [s], engine and ambient temperature [deg C]) the replays ran with
     learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn
+    warm_up_prior_w: float = 0.0  # the warm-up prior the first stages were priced with (solve: extra power [W])
 
     @property
     def chosen(self) -> Iteration:
@@ -236,25 +237,24 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
     engine (a study of what the engine's temperature in the stage cost is worth:
     ``scripts/dp_report.py``).
 
-    A cold start is solved twice, its first stages priced with the engine warming as it would
-    at the wheels' power and at ``warm_up_prior_extra_w`` more (``DPConfig``; 0: once), and the
-    better solution's best replay is the answer: the engine's temperature is not in the DP's
-    state, and how hard the engine works while it warms sets how soon it is warm, so either prior
-    alone can keep the iterations from a plan that charges through the warm-up
-    (``warm_up_extra_w`` solves with one of them)."""
+    A cold start (with ``iterate``, without ``start_from`` or ``plan_engine_warm``) is solved
+    twice, its first stages priced with the engine warming as it would at the wheels' power and at
+    ``warm_up_prior_extra_w`` more (``DPConfig``; 0: once), and the better solution's best replay
+    is the answer: the engine's temperature is not in the DP's state, and how hard the engine
+    works while it warms sets how soon it is warm, so either prior alone can keep the iterations
+    from a plan that charges through the warm-up (``warm_up_extra_w`` solves with one of them;
+    ``DPSolution.warm_up_prior_w`` says which)."""
     grid = grid or load_dp_config()
     if warm_up_extra_w is None:
-        cold = vehicle.engine.thermal is not None and start_from is None and iterate and (
-            (ambient_temp_c if not cycle.warm_start else _warm_c(vehicle)) if engine_temp_c is None
-            else engine_temp_c) < vehicle.engine.thermal.warm_temp_c
-        priors = (0.0, grid.warm_up_prior_extra_w) if cold and grid.warm_up_prior_extra_w > 0.0 else (0.0,)
+        start_c = _initial_engine_c(vehicle, cycle, engine_temp_c, ambient_temp_c)
+        cold = (vehicle.engine.thermal is not None and start_from is None and iterate and not plan_engine_warm
+                and start_c < vehicle.engine.thermal.warm_temp_c and grid.warm_up_prior_extra_w > 0.0)
         solutions = [solve(vehicle, cycle, control_dt_s, soc_initial, grid, engine_temp_c=engine_temp_c,
                            ambient_temp_c=ambient_temp_c, soc_final=soc_final, iterate=iterate,
                            start_from=start_from, plan_engine_warm=plan_engine_warm, warm_up_extra_w=w)
-                     for w in priors]
+                     for w in ((0.0, grid.warm_up_prior_extra_w) if cold else (0.0,))]
         target = soc_initial if soc_final is None else float(soc_final)
-        return min(solutions, key=lambda sol: _score(sol, sol.chosen, target) if sol.iterations and iterate
-                   else (False, 0.0))
+        return solutions[0] if len(solutions) == 1 else min(solutions, key=lambda sol: _score(sol, sol.chosen, target))
     latest = None
     if start_from is not None:
         dt, engine0, ambient0 = start_from.run
@@ -266,14 +266,14 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
         stages, latest = start_from.learning
         stages = stages.copy()
     else:
-        if engine_temp_c is None:
-            engine_temp_c = _warm_c(vehicle) if cycle.warm_start else ambient_temp_c
+        engine_temp_c = _initial_engine_c(vehicle, cycle, engine_temp_c, ambient_temp_c)
         soc = np.arange(grid.soc_min, grid.soc_max + 1e-12, grid.soc_step)
         stages = StageModel(vehicle, cycle, control_dt_s, grid.power_levels, grid.candidate_min_power_w, soc,
                             engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm,
                             warm_up_extra_w)
     target = soc_initial if soc_final is None else float(soc_final)
-    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c))
+    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c),
+                          warm_up_prior_w=float(warm_up_extra_w or 0.0))
 
     def new_session():
         return DriveSession(vehicle, cycle, control_dt_s=control_dt_s, soc_initial=soc_initial,
@@ -314,6 +314,13 @@ def _score(solution: DPSolution, it: Iteration, target: float) -> tuple[bool, fl
     plant confirmed (the plan stays a prediction to trust)."""
     agrees = abs(it.fuel_gap) <= AGREEMENT_FUEL and abs(it.soc_gap) <= AGREEMENT_SOC
     return not agrees, fuel_priced_to(it.replay_fuel_kg, it.replay_soc_final, target, solution.marginal_fuel_kg_per_soc())
+
+
+def _initial_engine_c(vehicle, cycle, engine_temp_c: float | None, ambient_temp_c: float) -> float:
+    """The engine's temperature at the start: as given, or warm on a cycle that starts warm, else the ambient."""
+    if engine_temp_c is not None:
+        return engine_temp_c
+    return _warm_c(vehicle) if cycle.warm_start else ambient_temp_c
 
 
 def _warm_c(vehicle) -> float:

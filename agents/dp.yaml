@@ -11,4 +11,4 @@ min_iterations: 3             # solve -> replay in the plant -> correct the stag
 max_iterations: 10            # ... and at most this often
 fuel_tolerance: 0.003         # stop iterating once plan and replay agree on the fuel to this share ...
 soc_tolerance: 0.003          # ... and on the final SOC to this
-warm_up_prior_extra_w: 5000   # EST a cold start is solved twice, the first stages priced with the engine warming at the wheels' power and at 5 kW more (0: once)
+warm_up_prior_extra_w: 5000   # EST [W] a cold start is solved twice, the first stages priced with the engine warming at the wheels' power and at 5 kW more (0: once)

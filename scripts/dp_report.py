@@ -31,7 +31,7 @@ def agreement(vehicle, cycles, grid) -> None:
     """Plan against replay of the chosen policy on each cycle, against the yardstick's agreement
     target (``dp.AGREEMENT_FUEL``, ``AGREEMENT_SOC``)."""
     print("\n### Plan and replay\n")
-    print("| cycle | iterations (chosen) | planned fuel (g) | replay fuel (g) | fuel gap | planned SOC end | replay SOC end | SOC gap | solve (s) |")
+    print("| cycle | iterations (chosen) | planned fuel (g) | replay fuel (g) | fuel gap | planned SOC end | replay SOC end | SOC gap | solve + replays (s, the chosen prior's) |")
     print("|---|---|---|---|---|---|---|---|---|")
     worst_fuel = worst_soc = 0.0
     for name in cycles:

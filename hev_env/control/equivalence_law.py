@@ -69,7 +69,7 @@ SHIPPED_LAWS = {
         equivalence_factor=2.75, soc_gain=28.0, soc_integral_gain=0.003, soc_integral_limit=0.5, soc_target=0.60,
         regen_reserve=0.6, warm_up_feedback=0.0, warm_up_release_s=200.0),
 }
-REQUIRED = tuple(f.name for f in fields(EquivalenceLaw) if f.default is MISSING)
+REQUIRED_TERMS = tuple(f.name for f in fields(EquivalenceLaw) if f.default is MISSING)
 
 
 def shipped_law(vehicle_name: str, overrides: Mapping | None = None) -> EquivalenceLaw:
@@ -77,11 +77,11 @@ def shipped_law(vehicle_name: str, overrides: Mapping | None = None) -> Equivale
     whole law of its own (what a trained policy or a run's config records; a term it lacks takes
     its default, the law before that term existed); otherwise the vehicle's shipped law with these
     terms changed (a vehicle without one must give a whole law)."""
-    whole = isinstance(overrides, Mapping) and set(REQUIRED) <= set(overrides)
+    whole = isinstance(overrides, Mapping) and set(REQUIRED_TERMS) <= set(overrides)
     base = SHIPPED_LAWS.get(vehicle_name)
     if base is None and not whole:
         raise ConfigError(f"vehicle {vehicle_name!r} has no shipped ECMS law (shipped: {', '.join(SHIPPED_LAWS)}): "
-                          f"give equivalence_law with all of {', '.join(REQUIRED)}")
+                          f"give equivalence_law with all of {', '.join(REQUIRED_TERMS)}")
     return EquivalenceLaw.from_mapping({} if overrides is None else overrides, None if whole else base)
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import warnings
 from typing import Any, Mapping
 
 import gymnasium as gym
@@ -11,7 +12,7 @@ from gymnasium import spaces
 
 from ..control import SocTarget, accounting
 from ..control.layout import OVERRIDE_NAMES
-from ..control.equivalence_law import shipped_law
+from ..control.equivalence_law import REQUIRED_TERMS, shipped_law
 from ..control.operating_line import operating_line
 from ..cycles import Cycle, load_cycle
 from ..cycles.synthetic import STYLES, synthetic_cycle
@@ -233,6 +234,11 @@ class PowerSplitHEVEnv(gym.Env):
             raise ConfigError(f"equivalence_law is the base of action_mode 'equivalence_residual': action_mode "
                               f"{action_mode!r} does not take it")
         self.law = shipped_law(self.vehicle.name, equivalence_law) if action_mode == "equivalence_residual" else None
+        if self.law is not None and isinstance(equivalence_law, Mapping) and set(REQUIRED_TERMS) <= set(equivalence_law) \
+                and not {"warm_up_feedback", "warm_up_release_s"} <= set(equivalence_law):
+            warnings.warn(f"equivalence_law gives a whole law without its warm-up terms: they take "
+                          f"warm_up_feedback={self.law.warm_up_feedback:g}, warm_up_release_s={self.law.warm_up_release_s:g} "
+                          "(the law before them), not the shipped ones; give them to choose", stacklevel=2)
         self.factor_time_constant_s = check_time_constant(factor_time_constant_s, self.actions)
         self.observation_space = spaces.Box(-1.0, 1.0, shape=(OBS.SIZE,), dtype=np.float32)
         self.session: DriveSession | None = None

@@ -126,24 +126,33 @@ def test_dp_plan_agrees_with_its_replay_in_the_plant(vehicle):
     assert sol.replay.soc[-1] == pytest.approx(0.6, abs=0.005)
 
 
-def test_a_cold_start_is_solved_from_both_warm_up_priors_and_the_better_kept():
+def test_a_cold_start_is_solved_from_both_warm_up_priors_and_the_better_kept(monkeypatch):
     """From a cold engine the DP solves twice (the first stages priced with the engine warming
     at the wheels' power, and at ``warm_up_prior_extra_w`` more) and keeps the better replay; a
-    warm start, whose temperature is known, is solved once."""
+    warm start, a re-solve from another solution and a plan without replays are solved once."""
+    import hev_agents.dp as dp_module
     from hev_agents.dp import _score, load_dp_config
 
+    priors = []
+    stage_model = dp_module.StageModel
+
+    def recording(*args):  # (solve passes the prior last)
+        priors.append(args[-1])
+        return stage_model(*args)
+
+    monkeypatch.setattr(dp_module, "StageModel", recording)
     vehicle, cycle = hev_env.load_vehicle("prius_2010"), hev_env.load_cycle(SHORT)
     grid = load_dp_config()
-    assert grid.warm_up_prior_extra_w > 0.0
     both = solve(vehicle, cycle, grid=grid)
-    each = [solve(vehicle, cycle, grid=grid, warm_up_extra_w=w) for w in (0.0, grid.warm_up_prior_extra_w)]
+    assert priors == [0.0, grid.warm_up_prior_extra_w]
+    each = [solve(vehicle, cycle, grid=grid, warm_up_extra_w=w) for w in priors[:2]]
     scores = [_score(s, s.chosen, 0.6) for s in each]
-    assert scores[0] != scores[1]  # the priors lead to different replays ...
-    assert _score(both, both.chosen, 0.6) == min(scores)  # ... and the better one is the answer
-    assert both.replay.total_fuel_kg == each[scores.index(min(scores))].replay.total_fuel_kg
-    warm = solve(vehicle, cycle, grid=grid, **WARM)
-    once = solve(vehicle, cycle, grid=grid, warm_up_extra_w=0.0, **WARM)
-    assert warm.replay.total_fuel_kg == once.replay.total_fuel_kg and len(warm.iterations) == len(once.iterations)
+    assert scores[0] != scores[1]  # the priors lead to different replays, and the better one is the answer
+    assert _score(both, both.chosen, 0.6) == min(scores) and both.warm_up_prior_w == priors[scores.index(min(scores))]
+    for kwargs in (WARM, {"iterate": False}, {"start_from": both, "soc_final": 0.62}):
+        priors.clear()
+        solve(vehicle, cycle, grid=grid, **kwargs)
+        assert priors == ([] if "start_from" in kwargs else [0.0]), kwargs
 
 
 def test_dp_iterations_correct_the_quasi_static_model():

@@ -118,7 +118,8 @@ def test_a_whole_law_is_read_as_it_is_and_fewer_terms_change_the_shipped_one():
     for vehicle in ("escape_hybrid_2005", "prius_2010", "my_car"):  # (a whole law needs no shipped one)
         law = shipped_law(vehicle, six)
         assert (law.equivalence_factor, law.warm_up_feedback, law.warm_up_release_s) == (2.75, 1.0, 0.0)
-    env = PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law=six)  # a resumed old run's config
+    with pytest.warns(UserWarning, match="without its warm-up terms: they take warm_up_feedback=1, warm_up_release_s=0"):
+        env = PowerSplitHEVEnv(action_mode="equivalence_residual", equivalence_law=six)  # a resumed old run's config
     assert (env.law.warm_up_feedback, env.law.warm_up_release_s) == (1.0, 0.0)
     recorded = with_whole_law({"action_mode": "equivalence_residual", "equivalence_law": six}, "escape_hybrid_2005")
     assert recorded["equivalence_law"] == {**six, "warm_up_feedback": 1.0, "warm_up_release_s": 0.0}
