@@ -19,7 +19,7 @@ above the target. (Holding instead the error the warm-up began with does worse f
 above the target is added to the target and released with the time constant
 ``warm_up_release_s`` (0: at once): the feedback spends it over the next minutes rather than in
 one electric burst. On the Escape's cold cycles the two are worth about 3 points of % of DP on
-NEDC, 1.3 on WLTC, 1 on the UDDS and FTP-75 and up to 9 on short urban ones (docs/model.md §14).
+NEDC, 1.3 on WLTC, 1 on the UDDS and FTP-75 and up to 8 on short urban ones (docs/model.md §14).
 """
 
 from __future__ import annotations
