@@ -88,6 +88,13 @@ def _label(env, dp: DynamicProgramming, inputs) -> np.ndarray:
                      2.0 * (reference - ref_low) / (ref_high - ref_low) - 1.0], dtype=np.float32)
 
 
+def refuse_a_lag(factor_time_constant_s) -> None:
+    """The DP's labels are each step's factor: a lagged one would need labels that anticipate the lag."""
+    if factor_time_constant_s:
+        raise ConfigError("--pretrain dp labels the factor of each step: it does not take factor_time_constant_s "
+                          "(a lagged factor would need labels that anticipate the lag)")
+
+
 def collect(env_kwargs: dict, episodes: int, seed: int, noise_std: float = 0.1, progress=None) -> Demonstrations:
     """``episodes`` demonstrated episodes of the environment ``env_kwargs`` seeded ``seed``
     (see the module docstring); ``progress(i, episodes)`` hears each one."""
@@ -100,9 +107,7 @@ def collect(env_kwargs: dict, episodes: int, seed: int, noise_std: float = 0.1, 
     env = PowerSplitHEVEnv(**env_kwargs)
     if not env.actions.continuous:
         raise ConfigError("--pretrain dp clones into a continuous policy: the discrete action space is not supported")
-    if env.factor_time_constant_s:
-        raise ConfigError("--pretrain dp labels the factor of each step: it does not take factor_time_constant_s "
-                          "(a lagged factor would need labels that anticipate the lag)")
+    refuse_a_lag(env.factor_time_constant_s)
     rng = np.random.default_rng(seed + 7919)  # the executed actions' noise, apart from the env's own stream
     obs_rows, act_rows, rewards, ends, record, skipped = [], [], [], [], [], []
     start = time.perf_counter()

@@ -18,7 +18,7 @@ import numpy as np
 
 from hev_env.errors import ConfigError
 
-from .demonstrations import Demonstrations
+from .demonstrations import Demonstrations, refuse_a_lag
 
 DEFAULTS = {"pretrain_episodes": 32, "pretrain_noise": 0.1, "pretrain_epochs": 30, "pretrain_learning_rate": 1e-3}
 SOURCES = ("dp",)
@@ -43,9 +43,8 @@ def settings(params: dict) -> dict:
         raise ConfigError(f"pretrain: dp clones into PPO's actor-critic; {params['algo']} is not supported")
     if source is not None and (params.get("env_kwargs") or {}).get("continuous", True) is False:
         raise ConfigError("pretrain: dp clones into a continuous policy: env_kwargs.continuous: false is not supported")
-    if source is not None and (params.get("env_kwargs") or {}).get("factor_time_constant_s"):
-        raise ConfigError("pretrain: dp labels the factor of each step: it does not take factor_time_constant_s "
-                          "(a lagged factor would need labels that anticipate the lag)")
+    if source is not None:
+        refuse_a_lag((params.get("env_kwargs") or {}).get("factor_time_constant_s"))
     gamma = params.get("gamma", 0.99)
     if source is not None and not (isinstance(gamma, (int, float)) and 0.0 < gamma < 1.0):
         raise ConfigError(f"pretrain: dp needs gamma < 1 (the critic's returns are discounted), got {gamma!r}")
