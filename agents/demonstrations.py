@@ -69,7 +69,7 @@ def _label(env, dp: DynamicProgramming, inputs) -> np.ndarray:
     if not env.actions.chooses:
         return np.asarray(env.action_for(dp.act(inputs)), dtype=np.float32).reshape(-1)
     solution = dp.solved(inputs)
-    s = solution.equivalence_factor(env.session.k, inputs.soc)
+    s = solution.equivalence_factor(env.session.k, inputs.soc, engine_temp_c=inputs.engine_temp_c, held=inputs.warm_up)
     low, high = EQUIVALENCE_RANGE
     if not np.isfinite(s):  # beyond the cost-to-go's reach: as far as the range goes, the way the SOC must move
         s = high if inputs.soc < solution.soc_initial else low

@@ -1,7 +1,9 @@
 """Dynamic programming: the least-fuel supervisory policy for a known cycle, in the full plant.
 
 State: the SOC on a grid and the engine's state (off, running in power-split mode, running in
-parallel mode: a start and the generator brake's engagement each cost a transient); controls:
+parallel mode: a start and the generator brake's engagement each cost a transient) and, over the
+first steps from a cold engine (the warm-up phase, while the low-level control may still hold
+the engine on), the engine's temperature on a few points up to the hold's threshold; controls:
 engine off (EV) or an engine power request in power-split or parallel mode (the ECMS candidate
 set, ``CandidateSet``); stage cost: the fuel of the control step; the final SOC on its target (a
 penalty of ``final_soc_penalty_kg`` per unit of SOC off, far above what the SOC is worth in fuel,
@@ -15,10 +17,11 @@ of all if none does): every replay is a run of the full plant, so the DP's figur
 plant achieved, and an iteration that strays never makes it worse.
 
 The solve is a backward recursion with linear interpolation of the cost-to-go between SOC grid
-points, compiled (``dp_kernel``), the SOC points of each step shared among the cores. The policy
-- the plan and the replays - picks, at each step, the control of least stage cost plus
-cost-to-go at the actual SOC and engine state (closed loop: a replay that strays from the plan's
-SOC path is steered back by the cost-to-go). The controller ``"dp"`` solves for the cycle it is
+points (bilinear in SOC and temperature in the warm-up phase), compiled (``dp_kernel``), the SOC
+points of each step shared among the cores. The policy - the plan and the replays - picks, at
+each step, the control of least stage cost plus cost-to-go at the actual SOC and engine state
+(and, in the warm-up phase, the engine's temperature and whether it is held on; closed loop: a
+replay that strays from the plan's SOC path is steered back by the cost-to-go). The controller ``"dp"`` solves for the cycle it is
 reset on, from the state the run starts in, then drives by the chosen policy.
 """
 
@@ -36,7 +39,7 @@ from hev_env.schema import non_negative, number, positive
 from hev_env.simulation import DriveSession
 
 from .config import Configured, load_agent_config
-from .dp_kernel import backward_kernel
+from .dp_kernel import backward_kernel, backward_warm_kernel
 from .dp_stages import OFF, ReplayLog, StageModel, engine_state
 
 
@@ -58,7 +61,7 @@ class DPConfig:
     max_iterations: int = number(1, 30, integer=True, default=10)
     fuel_tolerance: float = number(0.0, 0.1, default=0.003)
     soc_tolerance: float = number(0.0, 0.1, default=0.003)
-    warm_up_prior_extra_w: float = number(0.0, 50000.0, default=5000.0)
+    warm_up_temp_step_k: float = number(0.0, 50.0, default=3.0)
 
     def check_consistency(self):
         if not self.soc_min + 2 * self.soc_step <= self.soc_max:
@@ -104,7 +107,7 @@ class DPSolution:
     chosen_index: int = 0  # the iteration whose policy this is: the best replay, priced to the target
     run: tuple = ()  # (control step [s], engine and ambient temperature [deg C]) the replays ran with
     learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn
-    warm_up_prior_w: float = 0.0  # the warm-up prior the first stages were priced with (solve: extra power [W])
+    warm_cost_to_go: np.ndarray | None = None  # (warm-up steps + 1, SOC grid, engine state, temperature point) [kg]
 
     @property
     def chosen(self) -> Iteration:
@@ -113,15 +116,15 @@ class DPSolution:
 
     @property
     def solve_time_s(self) -> float:
-        """Solves and replays, all iterations of this solution (not the other warm-up prior's
-        solve a cold start also ran)."""
+        """Solves and replays, all iterations of this solution."""
         return sum(i.solve_time_s + i.replay_time_s for i in self.iterations)
 
     def marginal_fuel_kg_per_soc(self) -> float:
         """What one more unit of final SOC costs in fuel [kg], from the slope of the cost-to-go
         at the initial state (the fuel one more unit of initial SOC saves); the SOC correction's
         rate where the slope is not defined (the grid's edge)."""
-        soc, j0 = self.stages.soc_grid, self.cost_to_go[0, :, 0]
+        soc = self.stages.soc_grid
+        j0 = self.cost_to_go[0, :, 0] if self.warm_cost_to_go is None else self.warm_cost_to_go[0, :, 0, 0]
         i = int(np.clip(np.argmin(np.abs(soc - self.soc_initial)), 1, soc.size - 2))
         lo, hi = i - 1, i + 1  # a central difference about the nearest grid point
         if np.isfinite(j0[lo]) and np.isfinite(j0[hi]) and j0[lo] > j0[hi]:
@@ -136,18 +139,31 @@ class DPSolution:
         return fuel_priced_to(self.replay.total_fuel_kg, self.replay.soc[-1], target_soc,
                               self.marginal_fuel_kg_per_soc())
 
-    def choose(self, k: int, soc: float, state: int) -> int:
-        """The policy: the control of least stage cost plus cost-to-go at (``soc``, engine ``state``)."""
-        return choose(self.stages, self.cost_to_go, k, soc, state)[0]
+    def choose(self, k: int, soc: float, state: int, engine_temp_c: float = np.nan, held: bool = False) -> int:
+        """The policy: the control of least stage cost plus cost-to-go at (``soc``, engine
+        ``state``; in the warm-up phase, the engine at ``engine_temp_c``, ``held`` on or not)."""
+        return choose(self, k, soc, state, engine_temp_c, held)[0]
 
-    def equivalence_factor(self, k: int, soc: float, half_width: float = 0.01) -> float:
+    def equivalence_factor(self, k: int, soc: float, half_width: float = 0.01, engine_temp_c: float = np.nan,
+                           held: bool = False) -> float:
         """ECMS's equivalence factor that the optimum implies for step ``k`` at ``soc``: the fuel
         [J] that one more joule of battery chemical energy after the step saves over the rest of
         the cycle (Pontryagin's costate, from the slope of the cost-to-go over
-        ``soc +- half_width``, the lower envelope over engine states); NaN where the slope is not
+        ``soc +- half_width``, the lower envelope over engine states; in the warm-up phase, with
+        the engine at ``engine_temp_c`` and ``held`` on, or released); NaN where the slope is not
         defined (beyond the grid's reach)."""
-        soc_grid = self.stages.soc_grid
-        after = self.cost_to_go[min(k + 1, self.stages.n)].min(axis=1)  # [kg] over the SOC grid
+        soc_grid, k_next = self.stages.soc_grid, min(k + 1, self.stages.n)
+        if self.warm_cost_to_go is not None and k_next <= self.stages.warm_steps:
+            warm = self.warm_cost_to_go[k_next].min(axis=1)  # (S, NT)
+            if held:
+                grid_c = self.stages.warm_temp_grid_c
+                j = int(np.clip(np.searchsorted(grid_c, engine_temp_c, side="right") - 1, 0, grid_c.size - 2))
+                w = float(np.clip((engine_temp_c - grid_c[j]) / (grid_c[j + 1] - grid_c[j]), 0.0, 1.0))
+                after = warm[:, j] * (1.0 - w) + warm[:, j + 1] * w
+            else:
+                after = warm[:, -1]
+        else:
+            after = self.cost_to_go[k_next].min(axis=1)  # [kg] over the SOC grid
         lo, hi = soc - half_width, soc + half_width
         if lo < soc_grid[0] or hi > soc_grid[-1]:
             return float("nan")
@@ -165,23 +181,43 @@ def fuel_priced_to(fuel_kg: float, soc_final: float, target_soc: float, kg_per_s
     return fuel_kg + kg_per_soc * (target_soc - soc_final)
 
 
-def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> np.ndarray:
-    """The cost-to-go [kg] on the grid, (steps + 1, SOC, engine state), to end at ``soc_final``."""
+def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> tuple[np.ndarray, np.ndarray | None]:
+    """The cost-to-go [kg] on the grid to end at ``soc_final``: (steps + 1, SOC, engine state),
+    and over the warm-up phase (warm-up steps + 1, SOC, engine state, temperature point; None:
+    no warm-up phase), from the first's at the phase's end."""
     soc, n, size = stages.soc_grid, stages.n, stages.candidates.size
     cost_to_go = np.empty((n + 1, soc.size, 3))
     cost_to_go[n] = (penalty_kg * np.abs(soc - soc_final))[:, None]
     scratch = (soc.size, 3, size)
     backward_kernel(stages.tables(), cost_to_go, np.empty(scratch), np.empty(scratch), np.empty(scratch),
-                    np.empty((soc.size, size), np.bool_))
-    return cost_to_go
+                    np.empty((soc.size, size), np.bool_), np.empty((soc.size, size), np.bool_))
+    warm = stages.warm_tables()
+    if warm is None:
+        return cost_to_go, None
+    k_warm = stages.warm_steps
+    warm_cost = np.empty((k_warm + 1, soc.size, 3, warm.temp_grid_k.size))
+    warm_cost[k_warm] = cost_to_go[k_warm][:, :, None]  # (every plan's hold is over by then)
+    points = (warm.temp_grid_k.size, 3, size)
+    backward_warm_kernel(stages.tables(), warm, warm_cost, np.empty(scratch), np.empty(scratch),
+                         np.empty((soc.size, size), np.bool_), np.empty((soc.size, size), np.bool_), np.empty(points),
+                         np.empty(points), np.empty(points, np.int64), np.empty(points),
+                         np.empty((warm.temp_grid_k.size, size), np.bool_))
+    return cost_to_go, warm_cost
 
 
-def choose(stages: StageModel, cost_to_go: np.ndarray, k: int, soc: float, state: int) -> tuple[int, float, float]:
-    """The policy at step ``k``: (control, its fuel [kg], the next SOC) of least fuel plus
-    cost-to-go; off the grid's reach, the least fuel that meets the limits, and with none, the
-    most the engine gives in power-split mode."""
-    fuel, nxt, total, ok = stages.stage(k, soc, cost_to_go[k + 1])
-    e = int(state)
+def choose(solution: DPSolution, k: int, soc: float, state: int, engine_temp_c: float = np.nan,
+           held: bool = False) -> tuple[int, float, float, float]:
+    """The policy at step ``k``: (control, its fuel [kg], the next SOC, the next engine
+    temperature [deg C] in the warm-up phase while held, else NaN) of least fuel plus cost-to-go;
+    off the grid's reach, the least fuel that meets the limits, and with none, the most the engine
+    gives in power-split mode."""
+    stages, e = solution.stages, int(state)
+    temp_next = np.nan
+    if solution.warm_cost_to_go is not None and k < stages.warm_steps:
+        fuel, nxt, temps, total, ok = stages.warm_stage(k, soc, engine_temp_c, held, solution.warm_cost_to_go[k + 1])
+    else:
+        fuel, nxt, total, ok = stages.stage(k, soc, solution.cost_to_go[k + 1])
+        temps = None
     if np.isfinite(total[e]).any():
         u = int(np.argmin(total[e]))
     elif ok.any():
@@ -189,19 +225,30 @@ def choose(stages: StageModel, cost_to_go: np.ndarray, k: int, soc: float, state
     else:
         c = stages.candidates
         u = int(np.argmax(np.where(c.parallel, -1.0, c.power_w)))
-    return u, float(fuel[e, u]), float(nxt[e, u])
+    if temps is not None and held:
+        temp_next = float(temps[e, u])
+    return u, float(fuel[e, u]), float(nxt[e, u]), temp_next
 
 
-def plan(stages: StageModel, cost_to_go: np.ndarray, soc_initial: float) -> ReplayLog:
-    """The policy run on the corrected model from ``soc_initial`` with the engine off."""
-    n = stages.n
+def plan(solution: DPSolution, soc_initial: float) -> ReplayLog:
+    """The policy run on the corrected model from ``soc_initial`` with the engine off (and, in
+    the warm-up phase, its temperature by the model, held on below the threshold)."""
+    stages, n = solution.stages, solution.stages.n
     control, state, soc, fuel = np.empty(n, int), np.empty(n, int), np.empty(n + 1), np.empty(n)
+    temp, held = stages.engine_temp_c.copy(), stages.held_on.copy()
     soc[0], now = soc_initial, OFF
+    grid_c = stages.warm_temp_grid_c
+    t_now, holding = (grid_c[0], True) if grid_c is not None else (np.nan, False)
     for k in range(n):
-        control[k], fuel[k], soc[k + 1] = choose(stages, cost_to_go, k, soc[k], now)
+        if k < stages.warm_steps:
+            temp[k], held[k] = (t_now, holding) if holding else (max(temp[k], grid_c[-1]), False)
+        control[k], fuel[k], soc[k + 1], t_next = choose(solution, k, soc[k], now, t_now, holding)
+        if holding:
+            t_now = t_next
+            holding = t_now < grid_c[-1]
         state[k] = now
         now = int(stages.state_after[control[k]])
-    return ReplayLog(control, state, soc, fuel, stages.engine_temp_c.copy(), stages.held_on.copy())
+    return ReplayLog(control, state, soc, fuel, temp, held)
 
 
 def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
@@ -213,7 +260,7 @@ def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
     for k in range(n):
         s = session.inputs()
         state[k] = engine_state(s.engine_on, last_parallel)
-        u = solution.choose(k, s.soc, state[k])
+        u = solution.choose(k, s.soc, state[k], s.engine_temp_c, s.warm_up)
         record = session.step(*stages.candidates.command(u))
         last_parallel = bool(stages.candidates.parallel[u])
         control[k], soc[k], fuel[k], temp[k], warm_up[k] = u, s.soc, record.fuel_kg, s.engine_temp_c, s.warm_up
@@ -223,8 +270,7 @@ def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
 
 def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, grid: DPConfig | None = None, *,
           engine_temp_c: float | None = None, ambient_temp_c: float = 25.0, soc_final: float | None = None,
-          iterate: bool = True, start_from: DPSolution | None = None, plan_engine_warm: bool = False,
-          warm_up_extra_w: float | None = None) -> DPSolution:
+          iterate: bool = True, start_from: DPSolution | None = None, plan_engine_warm: bool = False) -> DPSolution:
     """The least-fuel policy over ``cycle`` from ``soc_initial`` to ``soc_final`` (default: the
     initial, charge-sustaining), the engine starting at ``engine_temp_c`` (default: the ambient,
     or warm on a cycle that starts warm).
@@ -233,36 +279,24 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
     agree (``DPConfig``: at least ``min_iterations``, at most ``max_iterations`` solves); without
     it, the quasi-static model's plan as it is. ``start_from`` (a solution on the same cycle and
     control step, e.g. to another final SOC) starts from every correction its replays measured,
-    and from its temperatures unless given. ``plan_engine_warm`` prices every stage with a warm
-    engine (a study of what the engine's temperature in the stage cost is worth:
-    ``scripts/dp_report.py``).
+    and from its temperatures (``engine_temp_c``, if given, must be its own). ``plan_engine_warm`` prices every stage with a warm
+    engine and leaves the warm-up's temperature out of the state (a study of what the engine's
+    temperature is worth: ``scripts/dp_report.py``).
 
-    A cold start (with ``iterate``, without ``start_from`` or ``plan_engine_warm``) is solved
-    twice, its first stages priced with the engine warming as it would at the wheels' power and at
-    ``warm_up_prior_extra_w`` more (``DPConfig``; 0: once), and the better solution's best replay
-    is the answer: the engine's temperature is not in the DP's state, and how hard the engine
-    works while it warms sets how soon it is warm, so either prior alone can keep the iterations
-    from a plan that charges through the warm-up (``warm_up_extra_w`` solves with one of them;
-    ``DPSolution.warm_up_prior_w`` says which)."""
+    From a cold engine the first steps are a warm-up phase (``dp_stages``): while the low-level
+    control may still hold the engine on, its temperature is a state of the recursion on points
+    ``warm_up_temp_step_k`` apart (``DPConfig``), so that the plan weighs warming the engine
+    sooner (and being free to stop it sooner) against the fuel that costs."""
     grid = grid or load_dp_config()
-    if warm_up_extra_w is None:
-        start_c = _initial_engine_c(vehicle, cycle, engine_temp_c, ambient_temp_c)
-        cold = (vehicle.engine.thermal is not None and start_from is None and iterate and not plan_engine_warm
-                and start_c < vehicle.engine.thermal.warm_temp_c and grid.warm_up_prior_extra_w > 0.0)
-        solutions = [solve(vehicle, cycle, control_dt_s, soc_initial, grid, engine_temp_c=engine_temp_c,
-                           ambient_temp_c=ambient_temp_c, soc_final=soc_final, iterate=iterate,
-                           start_from=start_from, plan_engine_warm=plan_engine_warm, warm_up_extra_w=w)
-                     for w in ((0.0, grid.warm_up_prior_extra_w) if cold else (0.0,))]
-        target = soc_initial if soc_final is None else float(soc_final)
-        return solutions[0] if len(solutions) == 1 else min(solutions, key=lambda sol: _score(sol, sol.chosen, target))
     latest = None
     if start_from is not None:
         dt, engine0, ambient0 = start_from.run
         other = start_from.stages.cycle
         if abs(dt - control_dt_s) > 1e-12 or other.name != cycle.name or other.duration_s != cycle.duration_s:
             raise ValueError("solve(start_from=...): the solution is for another cycle or control step")
-        engine_temp_c = engine0 if engine_temp_c is None else engine_temp_c
-        ambient_temp_c = ambient0
+        if engine_temp_c is not None and abs(engine_temp_c - engine0) > 1e-9:
+            raise ValueError("solve(start_from=...): the solution starts from another engine temperature")
+        engine_temp_c, ambient_temp_c = engine0, ambient0
         stages, latest = start_from.learning
         stages = stages.copy()
     else:
@@ -270,10 +304,9 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
         soc = np.arange(grid.soc_min, grid.soc_max + 1e-12, grid.soc_step)
         stages = StageModel(vehicle, cycle, control_dt_s, grid.power_levels, grid.candidate_min_power_w, soc,
                             engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm,
-                            warm_up_extra_w)
+                            grid.warm_up_temp_step_k)
     target = soc_initial if soc_final is None else float(soc_final)
-    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c),
-                          warm_up_prior_w=float(warm_up_extra_w or 0.0))
+    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c))
 
     def new_session():
         return DriveSession(vehicle, cycle, control_dt_s=control_dt_s, soc_initial=soc_initial,
@@ -284,8 +317,8 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
         start = time.perf_counter()
         if latest is not None:
             stages.learn(latest)
-        solution.cost_to_go = backward(stages, target, grid.final_soc_penalty_kg)
-        solution.plan = plan(stages, solution.cost_to_go, soc_initial)
+        solution.cost_to_go, solution.warm_cost_to_go = backward(stages, target, grid.final_soc_penalty_kg)
+        solution.plan = plan(solution, soc_initial)
         solve_s = time.perf_counter() - start
         if not iterate:
             solution.iterations.append(Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], np.nan, np.nan,
@@ -298,13 +331,14 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
         solution.iterations.append(it)
         score = _score(solution, it, target)
         if best is None or score < best[0]:
-            best = (score, stages.copy(), solution.cost_to_go, solution.plan, latest, i)
+            best = (score, stages.copy(), solution.cost_to_go, solution.warm_cost_to_go, solution.plan, latest, i)
         if i + 1 >= grid.min_iterations and abs(it.fuel_gap) <= grid.fuel_tolerance \
                 and abs(it.soc_gap) <= grid.soc_tolerance:
             break
     solution.learning = (stages, latest)
     if best is not None:
-        _, solution.stages, solution.cost_to_go, solution.plan, solution.replay, solution.chosen_index = best
+        (_, solution.stages, solution.cost_to_go, solution.warm_cost_to_go, solution.plan, solution.replay,
+         solution.chosen_index) = best
     return solution
 
 
@@ -362,6 +396,6 @@ class DynamicProgramming(Configured, SupervisoryController):
         sol = self.solved(s)
         k = min(self.k, sol.stages.n - 1)
         self.k += 1
-        u = sol.choose(k, s.soc, engine_state(s.engine_on, self._last_parallel))
+        u = sol.choose(k, s.soc, engine_state(s.engine_on, self._last_parallel), s.engine_temp_c, s.warm_up)
         self._last_parallel = bool(sol.stages.candidates.parallel[u])
         return sol.stages.candidates.command(u)

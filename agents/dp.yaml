@@ -1,5 +1,5 @@
-# Dynamic programming over (SOC, engine off / split / parallel) (agents/dp.py, docs/model.md §14.1):
-# the grid and the plant iterations.
+# Dynamic programming over (SOC, engine off / split / parallel; the engine's temperature while a cold
+# engine may be held on) (agents/dp.py, docs/model.md §14.1): the grids and the plant iterations.
 soc_min: 0.40                 # the SOC grid: the plan never leaves it
 soc_max: 0.80
 soc_step: 0.001
@@ -11,4 +11,4 @@ min_iterations: 3             # solve -> replay in the plant -> correct the stag
 max_iterations: 10            # ... and at most this often
 fuel_tolerance: 0.003         # stop iterating once plan and replay agree on the fuel to this share ...
 soc_tolerance: 0.003          # ... and on the final SOC to this
-warm_up_prior_extra_w: 5000   # EST [W] a cold start is solved twice, the first stages priced with the engine warming at the wheels' power and at 5 kW more (0: once)
+warm_up_temp_step_k: 3.0      # while a cold engine may be held on, its temperature is a state on points this far apart at most, up to the hold's threshold (0: not a state)

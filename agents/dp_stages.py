@@ -16,6 +16,15 @@ have their own transient). A class not yet played at a step takes the mean corre
 of that class over the steps where it was (a transition's: never better than its prior). Plan and
 replay then agree on the controls played,
 and the next solve prices the others with the nearest measurement the plant gave.
+
+From a cold engine the first ``warm_steps`` steps are the warm-up phase: the engine's temperature
+is a state there, on a few points from the start's temperature to the threshold below which the
+low-level control holds the engine on (the last point: released, the hold over). A held stage's
+fuel is the model's with the engine at that temperature, engine off is not allowed, and its next
+temperature is the plant's lumped thermal model's (docs/model.md §2.4) with the stage's fuel:
+so the plan weighs warming the engine sooner, and being free to stop it sooner, against the
+fuel that costs. Once released, or after the phase, the engine is priced at the temperature the
+last replay measured, as above.
 """
 
 from __future__ import annotations
@@ -31,7 +40,7 @@ from hev_env.control.warm_up import warm_up_duration_s, warm_up_temperatures_c
 from hev_env.errors import ConfigError
 from hev_env.units import KELVIN
 
-from .dp_kernel import Tables, stage_totals
+from .dp_kernel import Tables, WarmTables, stage_totals, warm_reach, warm_stage_totals
 
 OFF, SPLIT, PARALLEL = 0, 1, 2  # engine states: stopped, running in power-split mode, in parallel mode
 # transition class = 3 * state before + state after: each has its own transient (a start's crank,
@@ -45,6 +54,9 @@ START, START_PARALLEL = CLASS_NAMES.index("start"), CLASS_NAMES.index("start_par
 # once made a plan stop and restart the engine 279 times to harvest it.
 STEADY = tuple(CLASS_NAMES.index(name) for name in ("ev", "run", "run_parallel"))  # the classes that do not switch
 DAMPING = 0.5
+# the engine's thermal parameters the warm-up phase's tables carry (dp_kernel.WarmTables)
+WARM_THERMAL = ("heat_capacity_j_per_k", "heat_share", "ambient_conductance_w_per_k", "thermostat_open_k",
+                "thermostat_full_k", "radiator_conductance_w_per_k")
 
 
 def transition_class(state_before, state_after):
@@ -78,7 +90,7 @@ class StageModel:
 
     def __init__(self, vehicle, cycle, control_dt_s: float, candidate_levels: int, candidate_min_power_w: float,
                  soc_grid: np.ndarray, engine_temp_c: float, ambient_temp_c: float, start_fuel_prior_kg: float,
-                 plan_engine_warm: bool = False, warm_up_extra_w: float = 0.0):
+                 plan_engine_warm: bool = False, warm_up_temp_step_k: float = 0.0):
         self.plan_engine_warm = plan_engine_warm  # a study's switch: price every step with a warm engine
         self.vehicle, self.cycle, self.dt = vehicle, cycle, float(control_dt_s)
         self.model = m = QuasiStaticModel(vehicle)
@@ -94,9 +106,7 @@ class StageModel:
         self.soc_grid = soc_grid
         self.discharge_limit_w, self.charge_limit_w = m.power_limits(soc_grid)
         # before any replay: the engine warms as a controller that keeps it working would warm it
-        # (``warm_up_extra_w`` more: one that charges while it warms, so that it warms sooner)
         wheel_w = np.array([max(m.tractive_power(s, a, gr), 0.0) for s, a, gr in zip(self.speed, self.accel, self.grade)])
-        wheel_w += warm_up_extra_w
         warm = 0.0 if vehicle.engine.thermal is None else vehicle.engine.thermal.warm_temp_c
         temps = warm_up_temperatures_c(vehicle, engine_temp_c, ambient_temp_c, wheel_w, self.dt)[:n] \
             if engine_temp_c < warm else np.full(n, engine_temp_c)
@@ -111,7 +121,46 @@ class StageModel:
         size = self.candidates.size
         self._fuel, self._next, self._total = np.empty((3, size)), np.empty((3, size)), np.empty((3, size))
         self._ok = np.empty(size, np.bool_)
+        self._temp, self._within = np.empty((3, size)), np.empty(size, np.bool_)
+        self._point, self._share, self._feasible = np.empty((3, size), np.int64), np.empty((3, size)), np.empty(size, np.bool_)
+        self._warm_up_phase(engine_temp_c, ambient_temp_c, 0.0 if plan_engine_warm else warm_up_temp_step_k)
         self._tabulate(temps, held)
+
+    def _warm_up_phase(self, engine_temp_c: float, ambient_temp_c: float, step_k: float) -> None:
+        """The warm-up phase's tables: its first ``warm_steps`` steps (how long the least heat
+        the low-level control allows - the warm-up power at a standstill - takes to warm the
+        engine to the hold's threshold, a quarter more for the model's error; none from a warm
+        engine, without a thermal model, or with no ``step_k``), the engine's temperature a
+        state on points evenly from the start's to the threshold, at most ``step_k`` apart (the
+        last point: released), and the model's fuel and feasibility at each point."""
+        vehicle, m, c = self.vehicle, self.model, self.candidates
+        threshold_c = vehicle.control.warm_up_engine_on_below_c
+        cold = vehicle.engine.thermal is not None and step_k > 0.0 and engine_temp_c < threshold_c
+        hold_s = warm_up_duration_s(vehicle, engine_temp_c, ambient_temp_c, None, self.dt) if cold else 0.0
+        self.warm_steps = k_warm = min(self.n, int(np.ceil(1.25 * hold_s / self.dt))) if cold else 0
+        if not k_warm:
+            self._warm = None
+            return
+        points = max(int(np.ceil((threshold_c - engine_temp_c) / step_k - 1e-9)) + 1, 2)
+        grid_k = np.linspace(engine_temp_c, threshold_c, points) + KELVIN
+        fuel, feasible = np.empty((k_warm, points, c.size)), np.empty((k_warm, points, c.size), bool)
+        for k in range(k_warm):
+            for j, temp_k in enumerate(grid_k):
+                ev = m.evaluate(self.speed[k], self.accel[k], self.grade[k], c.power_w, c.parallel, engine_temp_k=temp_k)
+                fuel[k, j], feasible[k, j] = ev.fuel_kg_s * self.dt, ev.feasible
+        # a held engine runs at least at the warm-up power: its heat is that power's (its fuel
+        # and battery power stay the candidate's until a replay measures the difference)
+        power_w = np.where(self.on_u, np.maximum(c.power_w, vehicle.control.warm_up_power_w), 0.0)
+        th = m.params.engine.thermal
+        self._warm = dict(fuel_kg=fuel, feasible=feasible, released_feasible=np.zeros((k_warm, c.size), bool),
+                          reach=np.zeros((k_warm, 2), np.int64), temp_grid_k=grid_k, power_w=power_w,
+                          **{name: getattr(th, name) for name in WARM_THERMAL}, lhv_j_per_kg=m.lhv,
+                          ambient_k=ambient_temp_c + KELVIN)
+
+    @property
+    def warm_temp_grid_c(self) -> np.ndarray | None:
+        """The warm-up phase's temperature points [deg C] (None: no warm-up phase)."""
+        return None if self._warm is None else self._warm["temp_grid_k"] - KELVIN
 
     def copy(self) -> "StageModel":
         """An independent copy of the tables and corrections (the model is shared)."""
@@ -119,13 +168,15 @@ class StageModel:
         for name, value in vars(self).items():
             if isinstance(value, np.ndarray):
                 setattr(other, name, value.copy())
-        other._tables = None
+        if self._warm is not None:
+            other._warm = {key: (v.copy() if isinstance(v, np.ndarray) else v) for key, v in self._warm.items()}
+        other._tables = other._warm_tables = None
         return other
 
     def _tabulate(self, engine_temp_c: np.ndarray, held_on: np.ndarray) -> None:
         """The model's fuel [kg per step], battery power [W] and feasibility per step and control."""
         m, c, n = self.model, self.candidates, self.n
-        self._tables = None
+        self._tables = self._warm_tables = None
         self.engine_temp_c, self.held_on = np.asarray(engine_temp_c, float), np.asarray(held_on, bool)
         self.fuel_kg = np.empty((n, c.size))
         self.battery_power_w = np.empty((n, c.size))
@@ -134,6 +185,8 @@ class StageModel:
             temp_k = None if self.plan_engine_warm else self.engine_temp_c[k] + KELVIN
             ev = m.evaluate(self.speed[k], self.accel[k], self.grade[k], c.power_w, c.parallel, engine_temp_k=temp_k)
             self.fuel_kg[k], self.battery_power_w[k], self.feasible[k] = ev.fuel_kg_s * self.dt, ev.battery_power_w, ev.feasible
+        if self._warm is not None:  # released in the warm-up phase: the engine at the replay's temperature
+            self._warm["released_feasible"] = self.feasible[:self.warm_steps].copy()
         self.feasible[self.held_on, ~self.on_u] = False  # the low-level control holds a cold engine on
         if not self.feasible.any(axis=1).all():
             self._cannot_follow(int(np.flatnonzero(~self.feasible.any(axis=1))[0]))
@@ -156,6 +209,15 @@ class StageModel:
                                   self.model.coulombic_efficiency, self.dt, self.full_soc)
         return self._tables
 
+    def warm_tables(self) -> WarmTables | None:
+        """The warm-up phase's tables as the compiled kernels take them (None: no warm-up phase)."""
+        if self._warm is None:
+            return None
+        if self._warm_tables is None:  # (after a replay's corrections: the reach anew)
+            self._warm_tables = WarmTables(**self._warm)
+            warm_reach(self.tables(), self._warm_tables, self._warm["reach"])
+        return self._warm_tables
+
     @property
     def full_soc(self) -> float:
         """The grid's lowest SOC at which the battery takes no charge (inf: none)."""
@@ -166,8 +228,18 @@ class StageModel:
         """Every control's stage from ``soc`` at step ``k`` from each engine state (rows OFF,
         SPLIT, PARALLEL): (fuel [kg], next SOC, fuel + cost-to-go ``next_cost``, within the
         limits); the arrays are scratch, overwritten by the next call."""
-        stage_totals(self.tables(), next_cost, k, float(soc), self._fuel, self._next, self._total, self._ok)
+        stage_totals(self.tables(), next_cost, k, float(soc), self._fuel, self._next, self._total, self._ok,
+                     self._within)
         return self._fuel, self._next, self._total, self._ok
+
+    def warm_stage(self, k: int, soc: float, temp_c: float, held: bool, next_cost: np.ndarray):
+        """:meth:`stage` for step ``k < warm_steps``, the engine at ``temp_c`` and, with
+        ``held``, held on; ``next_cost`` (S, 3, NT); also the next temperature [deg C] (inf:
+        released): (fuel, next SOC, next temperature, total, within the limits), scratch."""
+        warm_stage_totals(self.tables(), self.warm_tables(), next_cost, k, float(soc), float(temp_c) + KELVIN,
+                          bool(held), self._fuel, self._next, self._temp, self._total, self._ok, self._within,
+                          self._point, self._share, self._feasible)
+        return self._fuel, self._next, self._temp - KELVIN, self._total, self._ok
 
     def learn(self, log: ReplayLog) -> None:
         """Take a replay's temperatures and warm-up, and its residuals as the corrections (half

@@ -1,5 +1,5 @@
 """The DP yardstick's evidence: plan against replay on every cycle, the grid study, the engine
-temperature's effect, and the solve time.
+temperature's effect (its warm-up state and its stage cost), and the solve time.
 
     python scripts/dp_report.py [--vehicle escape_hybrid_2005] [--cycles ...] [--study ftp75,udds]
                                 [--parts agreement,grid,temperature,timing,far] [--far stop_and_go]
@@ -31,7 +31,7 @@ def agreement(vehicle, cycles, grid) -> None:
     """Plan against replay of the chosen policy on each cycle, against the yardstick's agreement
     target (``dp.AGREEMENT_FUEL``, ``AGREEMENT_SOC``)."""
     print("\n### Plan and replay\n")
-    print("| cycle | iterations (chosen) | planned fuel (g) | replay fuel (g) | fuel gap | planned SOC end | replay SOC end | SOC gap | solve + replays (s, the chosen prior's) |")
+    print("| cycle | iterations (chosen) | planned fuel (g) | replay fuel (g) | fuel gap | planned SOC end | replay SOC end | SOC gap | solve + replays (s) |")
     print("|---|---|---|---|---|---|---|---|---|")
     worst_fuel = worst_soc = 0.0
     for name in cycles:
@@ -77,18 +77,26 @@ def grid_study(vehicle, cycles, grid) -> None:
 
 
 def temperature_study(vehicle, cycles, grid) -> None:
-    """The optimum with the engine's temperature in the stage cost against one that plans with a
-    warm engine (the replays' corrections still see the cold engine): both from a cold start."""
-    print("\n### Engine temperature in the stage cost\n")
-    print("| cycle | with temperature (g, SOC-corrected) | planned warm (g, SOC-corrected) | change |")
-    print("|---|---|---|---|")
+    """What the engine's temperature is worth, from a cold start: the optimum with the warm-up
+    phase's temperature state (points ``warm_up_temp_step_k`` apart) against one with half the
+    step (the grid study), one without the state (the engine at the temperature per step, and the
+    hold where, its last replay measured), and one that plans with a warm engine (the replays'
+    corrections still see the cold engine)."""
+    print("\n### Engine temperature: the warm-up state and the stage cost\n")
+    finer = grid.warm_up_temp_step_k / 2
+    print(f"| cycle | warm-up state, {grid.warm_up_temp_step_k:g} K step (g, SOC-corrected) | {finer:g} K step | change "
+          "| without the state | change | planned warm | change |")
+    print("|---|---|---|---|---|---|---|---|")
     for name in cycles:
         cycle = hev_env.load_cycle(name)
         if cycle.warm_start:
             continue
-        with_t = _replay_fuel_g(vehicle, cycle, grid)[2]
-        warm = _replay_fuel_g(vehicle, cycle, grid, plan_engine_warm=True)[2]
-        print(f"| {name} | {with_t:.1f} | {warm:.1f} | {(warm / with_t - 1) * 100:+.2f} % |", flush=True)
+        base = _replay_fuel_g(vehicle, cycle, grid)[2]
+        others = [_replay_fuel_g(vehicle, cycle, dataclasses.replace(grid, warm_up_temp_step_k=finer))[2],
+                  _replay_fuel_g(vehicle, cycle, dataclasses.replace(grid, warm_up_temp_step_k=0.0))[2],
+                  _replay_fuel_g(vehicle, cycle, grid, plan_engine_warm=True)[2]]
+        print(f"| {name} | {base:.1f} | " + " | ".join(f"{g:.1f} | {(g / base - 1) * 100:+.2f} %" for g in others) + " |",
+              flush=True)
 
 
 def timing(vehicle, cycles, grid, repeats: int = 3) -> None:

@@ -115,6 +115,104 @@ def test_dp_is_the_optimum_of_its_stages(tmp_path):
     assert planned == pytest.approx(best, rel=2e-3, abs=2e-6)
 
 
+@pytest.mark.parametrize("engine_temp_c", [33.0, 38.5])
+def test_dp_is_the_optimum_of_its_stages_through_a_warm_up(tmp_path, engine_temp_c):
+    """The same enumeration from a cold engine: each sequence run forward with the engine's
+    temperature as the lumped thermal model takes it, off the temperature grid, the hold ending
+    where the engine reaches the threshold (engine off allowed from the next step). The DP, with
+    the temperature a state on its points, plans the best of them. From 38.5 C the grid is the
+    start and the threshold alone, and some sequences release the hold and some do not."""
+    grid = DPConfig(soc_min=0.5, soc_max=0.7, soc_step=0.001, power_levels=3, candidate_min_power_w=8000.0)
+    vehicle = hev_env.load_vehicle("prius_2010")
+    sol = solve(vehicle, _tiny_cycle(tmp_path), grid=grid, iterate=False, engine_temp_c=engine_temp_c)
+    stages, n, size = sol.stages, sol.stages.n, sol.stages.candidates.size
+    threshold = vehicle.control.warm_up_engine_on_below_c
+    points = max(int(np.ceil((threshold - engine_temp_c) / grid.warm_up_temp_step_k)) + 1, 2)
+    assert stages.warm_steps == n and sol.warm_cost_to_go.shape == (n + 1, stages.soc_grid.size, 3, points)
+    dummy = np.zeros((stages.soc_grid.size, 3, points))
+    best, released = np.inf, set()
+    for seq in itertools.product(range(size), repeat=n):
+        soc, e, temp, fuel, held = 0.6, 0, engine_temp_c, 0.0, True
+        for k, u in enumerate(seq):
+            f, nxt, temps, _, ok = stages.warm_stage(k, soc, temp, held, dummy)
+            if not ok[u]:
+                break
+            fuel, soc = fuel + f[e, u], nxt[e, u]
+            if held:
+                temp = temps[e, u]
+                held = temp < threshold
+            e = int(stages.state_after[u])
+        else:
+            best = min(best, fuel + grid.final_soc_penalty_kg * abs(soc - 0.6))
+            released.add(not held)
+    assert released == ({False, True} if engine_temp_c > 38.0 else {False})
+    planned = sol.plan.total_fuel_kg + grid.final_soc_penalty_kg * abs(sol.plan.soc[-1] - 0.6)
+    assert np.isfinite(best)
+    assert planned == pytest.approx(best, rel=2e-3, abs=2e-6)
+
+
+def test_the_warm_up_phase_heats_the_engine_as_the_plant_does():
+    """A held engine's fuel is the quasi-static model's at its temperature and its next
+    temperature the plant's lumped thermal model's (``engine_thermal.engine_temperature_step``)
+    with that fuel and the engine's power (at least the warm-up power); engine off is allowed
+    only once released; the phase spans the longest hold (the warm-up power at a standstill, a
+    quarter more), and a warm engine has none."""
+    from hev_agents.dp_stages import SPLIT
+    from hev_env.control.warm_up import warm_up_duration_s
+    from hev_env.plant.engine_thermal import engine_temperature_step
+    from hev_env.units import KELVIN
+
+    vehicle = hev_env.load_vehicle("prius_2010")
+    longer = solve(vehicle, hev_env.load_cycle("udds"), iterate=False)
+    assert longer.stages.warm_steps == int(np.ceil(1.25 * warm_up_duration_s(vehicle, 25.0, 25.0))) < longer.stages.n
+    sol = solve(vehicle, hev_env.load_cycle(SHORT), iterate=False)
+    st = sol.stages
+    grid_c = st.warm_temp_grid_c
+    assert grid_c[0] == 25.0 and grid_c[-1] == vehicle.control.warm_up_engine_on_below_c
+    k, soc, temp_c = 45, 0.6, float(grid_c[2])  # (at rest, on a temperature point)
+    fuel, _, temps, _, ok = st.warm_stage(k, soc, temp_c, True, sol.warm_cost_to_go[k + 1])
+    model = st.model.evaluate(st.speed[k], st.accel[k], st.grade[k], st.candidates.power_w, st.candidates.parallel,
+                              engine_temp_k=temp_c + KELVIN)
+    thermal, lhv = st.model.params.engine.thermal, st.model.lhv
+    floor = vehicle.control.warm_up_power_w
+    running = np.flatnonzero(st.on_u & ok)
+    assert running.size > 10 and not ok[~st.on_u].any()  # held: never off
+    for u in running:  # (running on: no correction before a replay)
+        assert fuel[SPLIT, u] == pytest.approx(model.fuel_kg_s[u] * st.dt, rel=1e-12)
+        want = engine_temperature_step(thermal, temp_c + KELVIN, fuel[SPLIT, u] / st.dt * lhv,
+                                       max(st.candidates.power_w[u], floor), 25.0 + KELVIN, st.dt) - KELVIN
+        assert temps[SPLIT, u] == pytest.approx(want, abs=1e-9)
+    assert temps[SPLIT, running].max() > temp_c + 0.1  # (the heat is not negligible)
+    _, _, _, _, ok = st.warm_stage(k, soc, 41.0, False, sol.warm_cost_to_go[k + 1])
+    assert ok[~st.on_u].any()  # released: the engine may stop
+    warm = solve(vehicle, hev_env.load_cycle(SHORT), iterate=False, **WARM)
+    assert warm.stages.warm_steps == 0 and warm.warm_cost_to_go is None
+
+
+def test_the_dp_plans_the_warm_up():
+    """With the engine's temperature in its state the DP weighs warming the engine sooner: on
+    the Prius's cold stop-and-go test its optimum is well below that of the DP without it (the
+    engine's temperature per step from its last replay), the hold it plans is the one the plant
+    then applies, and every temperature the plant's engine passes while held lies within the
+    phase's reach (the temperature points the recursion solves)."""
+    import dataclasses
+
+    from hev_agents.dp import load_dp_config
+
+    vehicle, cycle = hev_env.load_vehicle("prius_2010"), hev_env.load_cycle(SHORT)
+    grid = load_dp_config()
+    with_state = solve(vehicle, cycle, grid=grid)
+    without = solve(vehicle, cycle, grid=dataclasses.replace(grid, warm_up_temp_step_k=0.0))
+    assert with_state.fuel_to(0.6) < 0.99 * without.fuel_to(0.6)
+    assert abs(int(with_state.plan.warm_up.sum()) - int(with_state.replay.warm_up.sum())) <= 2
+    st = with_state.stages
+    reach, points = st.warm_tables().reach, st.warm_temp_grid_c
+    held = np.flatnonzero(with_state.replay.warm_up[:st.warm_steps])
+    assert held.size > 30
+    for k in held:
+        assert points[reach[k, 0]] <= with_state.replay.engine_temp_c[k] <= points[reach[k, 1] + 1]
+
+
 @pytest.mark.parametrize("vehicle", ["escape_hybrid_2005", "prius_2010"])
 def test_dp_plan_agrees_with_its_replay_in_the_plant(vehicle):
     """The yardstick's first promise: the plan's fuel and final SOC are what the full plant gives
@@ -124,35 +222,6 @@ def test_dp_plan_agrees_with_its_replay_in_the_plant(vehicle):
     assert abs(chosen.fuel_gap) < 0.005 and abs(chosen.soc_gap) < 0.005
     assert chosen.planned_soc_final == pytest.approx(0.6, abs=0.002)
     assert sol.replay.soc[-1] == pytest.approx(0.6, abs=0.005)
-
-
-def test_a_cold_start_is_solved_from_both_warm_up_priors_and_the_better_kept(monkeypatch):
-    """From a cold engine the DP solves twice (the first stages priced with the engine warming
-    at the wheels' power, and at ``warm_up_prior_extra_w`` more) and keeps the better replay; a
-    warm start, a re-solve from another solution and a plan without replays are solved once."""
-    import hev_agents.dp as dp_module
-    from hev_agents.dp import _score, load_dp_config
-
-    priors = []
-    stage_model = dp_module.StageModel
-
-    def recording(*args):  # (solve passes the prior last)
-        priors.append(args[-1])
-        return stage_model(*args)
-
-    monkeypatch.setattr(dp_module, "StageModel", recording)
-    vehicle, cycle = hev_env.load_vehicle("prius_2010"), hev_env.load_cycle(SHORT)
-    grid = load_dp_config()
-    both = solve(vehicle, cycle, grid=grid)
-    assert priors == [0.0, grid.warm_up_prior_extra_w]
-    each = [solve(vehicle, cycle, grid=grid, warm_up_extra_w=w) for w in priors[:2]]
-    scores = [_score(s, s.chosen, 0.6) for s in each]
-    assert scores[0] != scores[1]  # the priors lead to different replays, and the better one is the answer
-    assert _score(both, both.chosen, 0.6) == min(scores) and both.warm_up_prior_w == priors[scores.index(min(scores))]
-    for kwargs in (WARM, {"iterate": False}, {"start_from": both, "soc_final": 0.62}):
-        priors.clear()
-        solve(vehicle, cycle, grid=grid, **kwargs)
-        assert priors == ([] if "start_from" in kwargs else [0.0]), kwargs
 
 
 def test_dp_iterations_correct_the_quasi_static_model():
@@ -245,9 +314,11 @@ def test_pooled_runs_give_the_mean_and_the_spread():
 def test_no_controller_beats_the_dp_on_short_cycles():
     """The yardstick's second promise, on the stop-and-go test from a cold engine and from two
     other initial SOCs: rule, ECMS and the shipped PPO score at most 100.3 % of the DP to the same
-    final SOC."""
+    final SOC; and on the Prius, whose ECMS and PPO charge through the warm-up (101.0 % and
+    100.9 % before the engine's temperature joined the DP's state)."""
     rows = run_benchmark(["rule", "ecms", "ppo"], [SHORT], soc_initials=(0.5, 0.7), workers=1)
-    assert len(rows) == 6
+    rows += run_benchmark(["rule", "ecms", "ppo"], [SHORT], "prius_2010", workers=1)
+    assert len(rows) == 9
     for r in rows:
         assert r["pct_of_dp"] is not None and 80.0 < r["pct_of_dp"] <= 100 + DP_TOLERANCE_PCT, r
 

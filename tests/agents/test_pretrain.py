@@ -37,7 +37,8 @@ def test_the_costate_is_an_equivalence_factor_that_rises_as_the_soc_falls(stop_a
     # at the start it is the marginal fuel of SOC the DP reports, in energy units
     m = sol.stages.model
     joules = sol.marginal_fuel_kg_per_soc() * m.lhv / (m.capacity_ah * 3600.0 * float(m.battery_tables(0.6)[0]))
-    assert sol.equivalence_factor(-1, 0.6) == pytest.approx(joules, rel=0.03)
+    start = sol.stages.warm_temp_grid_c[0]  # (a cold start: the engine held on at its start temperature)
+    assert sol.equivalence_factor(-1, 0.6, engine_temp_c=start, held=True) == pytest.approx(joules, rel=0.03)
     assert np.isnan(sol.equivalence_factor(k, sol.stages.soc_grid[0]))  # off the grid's reach
 
 
@@ -125,8 +126,8 @@ def test_soc_reference_labels_give_the_costate_factor_away_from_the_middle(soc):
     dp.reset(env._episode_vehicle, env.session.cycle, 1.0)
     inputs = env.supervisory_input()
     label = _label(env, dp, inputs)
-    want = dp.solution.equivalence_factor(0, soc)
-    assert 1.0 < want < 5.0
+    want = dp.solution.equivalence_factor(0, soc, engine_temp_c=inputs.engine_temp_c, held=inputs.warm_up)
+    assert inputs.warm_up and 1.0 < want < 5.0  # (a cold start: the engine held on)
     assert env.actions.equivalence(label, soc) == pytest.approx(want, rel=1e-5)
 
 
