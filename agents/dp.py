@@ -198,7 +198,7 @@ def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> tuple[n
     warm_cost = np.empty((k_warm + 1, soc.size, 3, warm.temp_grid_k.size))
     warm_cost[k_warm] = cost_to_go[k_warm][:, :, None]  # (every plan's hold is over by then)
     points = (warm.temp_grid_k.size, 3, size)
-    backward_warm_kernel(stages.tables(), warm, warm_cost, np.empty(scratch), np.empty(scratch),
+    backward_warm_kernel(stages.tables(), warm, stages.thermal, warm_cost, np.empty(scratch), np.empty(scratch),
                          np.empty((soc.size, size), np.bool_), np.empty((soc.size, size), np.bool_), np.empty(points),
                          np.empty(points), np.empty(points, np.int64), np.empty(points),
                          np.empty((warm.temp_grid_k.size, size), np.bool_))

@@ -24,7 +24,7 @@ import numpy as np
 from numba import prange
 
 from hev_env.plant._jit import jit, jit_parallel
-from hev_env.plant.engine_thermal import EngineThermalParams, engine_temperature_step
+from hev_env.plant.engine_thermal import engine_temperature_step
 
 UNREACHED_KG = 1e6  # the cost-to-go of a state no plan reaches (a held engine off after the first step)
 
@@ -63,13 +63,6 @@ class WarmTables(NamedTuple):
     reach: np.ndarray  # (K, 2) the first and last held temperature point a plan can be near (warm_reach)
     temp_grid_k: np.ndarray  # (NT,) uniform, from the start's temperature to the hold's threshold (the last: released)
     power_w: np.ndarray  # (U,) the engine's brake power while held (at least the warm-up power)
-    # the engine's EngineThermalParams, field by field (a parallel kernel takes no nested tuple)
-    heat_capacity_j_per_k: float
-    heat_share: float
-    ambient_conductance_w_per_k: float
-    thermostat_open_k: float
-    thermostat_full_k: float
-    radiator_conductance_w_per_k: float
     lhv_j_per_kg: float
     ambient_k: float
 
@@ -152,14 +145,7 @@ def stage_totals(t, next_cost, k, soc, fuel_out, next_out, total_out, ok_out, wi
 
 
 @jit
-def _thermal(w):
-    """The engine's lumped thermal model's parameters (``engine_thermal.EngineThermalParams``)."""
-    return EngineThermalParams(True, w.heat_capacity_j_per_k, w.heat_share, w.ambient_conductance_w_per_k,
-                               w.thermostat_open_k, w.thermostat_full_k, w.radiator_conductance_w_per_k)
-
-
-@jit
-def _warm_temps(t, w, k, temp_k, held, fuel_out, temp_out, point_out, share_out, feasible_out, first_state):
+def _warm_temps(t, w, thermal, k, temp_k, held, fuel_out, temp_out, point_out, share_out, feasible_out, first_state):
     """The part of a warm-up stage the SOC does not change, from the engine at ``temp_k``
     (``held`` on or not) at step ``k``: each control's fuel from each engine state
     (``fuel_out``), the engine's next temperature (``temp_out``; released: inf) and the
@@ -170,7 +156,6 @@ def _warm_temps(t, w, k, temp_k, held, fuel_out, temp_out, point_out, share_out,
     nt = w.temp_grid_k.size
     threshold = w.temp_grid_k[nt - 1]
     j, wj = _uniform_point(w.temp_grid_k, temp_k)
-    thermal = _thermal(w)
     for u in range(t.state_after.size):
         after = t.state_after[u]
         if held:
@@ -217,7 +202,7 @@ def _warm_totals(t, next_cost, fuel, point, share, feasible, next_soc, within, t
 
 
 @jit
-def warm_stage_totals(t, w, next_cost, k, soc, temp_k, held, fuel_out, next_out, temp_out, total_out, ok_out,
+def warm_stage_totals(t, w, thermal, next_cost, k, soc, temp_k, held, fuel_out, next_out, temp_out, total_out, ok_out,
                       within, point, share, feasible):
     """``stage_totals`` for a step ``k`` of the warm-up phase, from ``soc``, the engine at
     ``temp_k`` and, with ``held``, held on by the low-level control (engine off infeasible);
@@ -228,12 +213,12 @@ def warm_stage_totals(t, w, next_cost, k, soc, temp_k, held, fuel_out, next_out,
     stage is priced as after the phase (the engine at the replay's temperature; ``temp_out``
     inf). Scratch: ``within``, ``feasible`` (U,), ``point``, ``share`` (3, U)."""
     soc_after(t, k, soc, next_out, within)
-    _warm_temps(t, w, k, temp_k, held, fuel_out, temp_out, point, share, feasible, 0)
+    _warm_temps(t, w, thermal, k, temp_k, held, fuel_out, temp_out, point, share, feasible, 0)
     _warm_totals(t, next_cost, fuel_out, point, share, feasible, next_out, within, total_out, ok_out, 0)
 
 
 @jit
-def warm_reach(t, w, reach_out):
+def warm_reach(t, w, thermal, reach_out):
     """Fill ``reach_out`` (K, 2): per step of the warm-up phase, the first and last held
     temperature point a plan can be near. The temperature after a step rises with the one before
     it, so the least and the most heat of any running control (its fuel from the tables, with the
@@ -244,7 +229,6 @@ def warm_reach(t, w, reach_out):
     threshold = w.temp_grid_k[nt - 1]
     step_k = w.temp_grid_k[1] - w.temp_grid_k[0]
     lo = hi = w.temp_grid_k[0]
-    thermal = _thermal(w)
     for k in range(steps):
         reach_out[k, 0] = max(int(np.floor((lo - w.temp_grid_k[0]) / step_k)) - 1, 0)
         reach_out[k, 1] = min(int(np.ceil((hi - w.temp_grid_k[0]) / step_k)) + 1, nt - 2)
@@ -283,9 +267,10 @@ def backward_kernel(t, cost_to_go, fuel, nxt, total, ok, within):
 
 
 @jit_parallel
-def backward_warm_kernel(t, w, cost_to_go, nxt, total, ok, within, fuel, temp, point, share, feasible):
+def backward_warm_kernel(t, w, thermal, cost_to_go, nxt, total, ok, within, fuel, temp, point, share, feasible):
     """Fill ``cost_to_go[k]`` (S, 3, NT) for k = K-1 .. 0 of the warm-up phase from
-    ``cost_to_go[K]``; the temperature points below the last are held on, the last released; a
+    ``cost_to_go[K]``, the engine warming by ``thermal`` (``EngineThermalParams``; a parallel
+    kernel takes it as an argument of its own, not nested in ``w``); the temperature points below the last are held on, the last released; a
     held point beyond the step's reach (``WarmTables.reach``) takes its nearest reached point's
     cost (what a reached point next to it interpolates towards), and a held engine off after the
     first step costs ``UNREACHED_KG``. Scratch: ``nxt``, ``total`` (S, 3, U), ``ok``,
@@ -295,7 +280,7 @@ def backward_warm_kernel(t, w, cost_to_go, nxt, total, ok, within, fuel, temp, p
     for k in range(steps - 1, -1, -1):
         for j in range(nt):  # what does not depend on the SOC, once per temperature point
             held = j < nt - 1
-            _warm_temps(t, w, k, w.temp_grid_k[j], held, fuel[j], temp[j], point[j], share[j], feasible[j],
+            _warm_temps(t, w, thermal, k, w.temp_grid_k[j], held, fuel[j], temp[j], point[j], share[j], feasible[j],
                         1 if held and k > 0 else 0)
         for i in prange(t.soc_grid.size):
             soc_after(t, k, t.soc_grid[i], nxt[i], within[i])

@@ -54,9 +54,6 @@ START, START_PARALLEL = CLASS_NAMES.index("start"), CLASS_NAMES.index("start_par
 # once made a plan stop and restart the engine 279 times to harvest it.
 STEADY = tuple(CLASS_NAMES.index(name) for name in ("ev", "run", "run_parallel"))  # the classes that do not switch
 DAMPING = 0.5
-# the engine's thermal parameters the warm-up phase's tables carry (dp_kernel.WarmTables)
-WARM_THERMAL = ("heat_capacity_j_per_k", "heat_share", "ambient_conductance_w_per_k", "thermostat_open_k",
-                "thermostat_full_k", "radiator_conductance_w_per_k")
 
 
 def transition_class(state_before, state_after):
@@ -134,6 +131,7 @@ class StageModel:
         state on points evenly from the start's to the threshold, at most ``step_k`` apart (the
         last point: released), and the model's fuel and feasibility at each point."""
         vehicle, m, c = self.vehicle, self.model, self.candidates
+        self.thermal = m.params.engine.thermal  # the lumped model's (engine_thermal.EngineThermalParams)
         threshold_c = vehicle.control.warm_up_engine_on_below_c
         cold = vehicle.engine.thermal is not None and step_k > 0.0 and engine_temp_c < threshold_c
         hold_s = warm_up_duration_s(vehicle, engine_temp_c, ambient_temp_c, None, self.dt) if cold else 0.0
@@ -151,11 +149,9 @@ class StageModel:
         # a held engine runs at least at the warm-up power: its heat is that power's (its fuel
         # and battery power stay the candidate's until a replay measures the difference)
         power_w = np.where(self.on_u, np.maximum(c.power_w, vehicle.control.warm_up_power_w), 0.0)
-        th = m.params.engine.thermal
         self._warm = dict(fuel_kg=fuel, feasible=feasible, released_feasible=np.zeros((k_warm, c.size), bool),
                           reach=np.zeros((k_warm, 2), np.int64), temp_grid_k=grid_k, power_w=power_w,
-                          **{name: getattr(th, name) for name in WARM_THERMAL}, lhv_j_per_kg=m.lhv,
-                          ambient_k=ambient_temp_c + KELVIN)
+                          lhv_j_per_kg=m.lhv, ambient_k=ambient_temp_c + KELVIN)
 
     @property
     def warm_temp_grid_c(self) -> np.ndarray | None:
@@ -215,7 +211,7 @@ class StageModel:
             return None
         if self._warm_tables is None:  # (after a replay's corrections: the reach anew)
             self._warm_tables = WarmTables(**self._warm)
-            warm_reach(self.tables(), self._warm_tables, self._warm["reach"])
+            warm_reach(self.tables(), self._warm_tables, self.thermal, self._warm["reach"])
         return self._warm_tables
 
     @property
@@ -236,7 +232,7 @@ class StageModel:
         """:meth:`stage` for step ``k < warm_steps``, the engine at ``temp_c`` and, with
         ``held``, held on; ``next_cost`` (S, 3, NT); also the next temperature [deg C] (inf:
         released): (fuel, next SOC, next temperature, total, within the limits), scratch."""
-        warm_stage_totals(self.tables(), self.warm_tables(), next_cost, k, float(soc), float(temp_c) + KELVIN,
+        warm_stage_totals(self.tables(), self.warm_tables(), self.thermal, next_cost, k, float(soc), float(temp_c) + KELVIN,
                           bool(held), self._fuel, self._next, self._temp, self._total, self._ok, self._within,
                           self._point, self._share, self._feasible)
         return self._fuel, self._next, self._temp - KELVIN, self._total, self._ok
