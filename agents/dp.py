@@ -184,17 +184,18 @@ def fuel_priced_to(fuel_kg: float, soc_final: float, target_soc: float, kg_per_s
 def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> tuple[np.ndarray, np.ndarray | None]:
     """The cost-to-go [kg] on the grid to end at ``soc_final``: (steps + 1, SOC, engine state),
     and over the warm-up phase (warm-up steps + 1, SOC, engine state, temperature point; None:
-    no warm-up phase), from the first's at the phase's end."""
+    no warm-up phase), from the first's at the phase's end; the first is NaN before that end,
+    where the second stands in for it."""
     soc, n, size = stages.soc_grid, stages.n, stages.candidates.size
-    cost_to_go = np.empty((n + 1, soc.size, 3))
+    warm = stages.warm_tables()
+    k_warm = 0 if warm is None else stages.warm_steps
+    cost_to_go = np.full((n + 1, soc.size, 3), np.nan)  # (NaN over the warm-up phase: its own table's)
     cost_to_go[n] = (penalty_kg * np.abs(soc - soc_final))[:, None]
     scratch = (soc.size, 3, size)
-    backward_kernel(stages.tables(), cost_to_go, np.empty(scratch), np.empty(scratch), np.empty(scratch),
+    backward_kernel(stages.tables(), cost_to_go, k_warm, np.empty(scratch), np.empty(scratch), np.empty(scratch),
                     np.empty((soc.size, size), np.bool_), np.empty((soc.size, size), np.bool_))
-    warm = stages.warm_tables()
     if warm is None:
         return cost_to_go, None
-    k_warm = stages.warm_steps
     warm_cost = np.empty((k_warm + 1, soc.size, 3, warm.temp_grid_k.size))
     warm_cost[k_warm] = cost_to_go[k_warm][:, :, None]  # (every plan's hold is over by then)
     points = (warm.temp_grid_k.size, 3, size)
@@ -235,7 +236,7 @@ def plan(solution: DPSolution, soc_initial: float) -> ReplayLog:
     the warm-up phase, its temperature by the model, held on below the threshold)."""
     stages, n = solution.stages, solution.stages.n
     control, state, soc, fuel = np.empty(n, int), np.empty(n, int), np.empty(n + 1), np.empty(n)
-    temp, held = stages.engine_temp_c.copy(), stages.held_on.copy()
+    temp, held, battery_c = stages.engine_temp_c.copy(), stages.held_on.copy(), stages.battery_temp_c.copy()
     soc[0], now = soc_initial, OFF
     grid_c = stages.warm_temp_grid_c
     t_now, holding = (grid_c[0], True) if grid_c is not None else (np.nan, False)
@@ -248,14 +249,14 @@ def plan(solution: DPSolution, soc_initial: float) -> ReplayLog:
             holding = t_now < grid_c[-1]
         state[k] = now
         now = int(stages.state_after[control[k]])
-    return ReplayLog(control, state, soc, fuel, temp, held)
+    return ReplayLog(control, state, soc, fuel, temp, held, battery_c)
 
 
 def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
     """The policy driven in the plant (``session``, fresh): what it did per step."""
     stages, n = solution.stages, solution.stages.n
     control, state, soc, fuel = np.empty(n, int), np.empty(n, int), np.empty(n + 1), np.empty(n)
-    temp, warm_up = np.empty(n), np.empty(n, bool)
+    temp, warm_up, battery_c = np.empty(n), np.empty(n, bool), np.empty(n)
     last_parallel = False
     for k in range(n):
         s = session.inputs()
@@ -264,8 +265,9 @@ def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
         record = session.step(*stages.candidates.command(u))
         last_parallel = bool(stages.candidates.parallel[u])
         control[k], soc[k], fuel[k], temp[k], warm_up[k] = u, s.soc, record.fuel_kg, s.engine_temp_c, s.warm_up
+        battery_c[k] = s.battery_temp_c
     soc[n] = session.inputs().soc
-    return ReplayLog(control, state, soc, fuel, temp, warm_up)
+    return ReplayLog(control, state, soc, fuel, temp, warm_up, battery_c)
 
 
 def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, grid: DPConfig | None = None, *,

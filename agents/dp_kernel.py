@@ -7,7 +7,8 @@ A stage from SOC ``s`` and an engine state: the control's battery terminal power
 charge limit at ``s`` (regeneration beyond it goes to the friction brakes, a running engine's
 surplus is cut by the battery's protection) and feasible within the discharge limit; the
 battery's current from that power by the closed-form root at ``s``'s OCV and resistance (no RC
-branch, the reference temperature); a charging current stores only the coulombic share of its
+branch; at the battery temperature the last replay measured at that step, the ambient before
+any), and the limits at that temperature; a charging current stores only the coulombic share of its
 charge; the SOC and fuel corrections of the transition class are added (``dp_stages``), the SOC
 held below the one where the charge limit reaches zero (the plant's protection stops charge
 there, whatever a correction measured elsewhere says); the next state's cost-to-go is
@@ -51,6 +52,9 @@ class Tables(NamedTuple):
     coulombic_efficiency: float
     dt_s: float
     full_soc: float  # the battery takes no charge at or above it (inf: not on the grid)
+    ocv_offset_v: np.ndarray  # (n,) per step, at the battery's temperature the last replay measured:
+    resistance_factor: np.ndarray  # (n,) ... the OCV's offset, the factor on the resistances ...
+    limit_factor: np.ndarray  # (n,) ... and on the power limits (QuasiStaticModel.battery_temperature_terms)
 
 
 class WarmTables(NamedTuple):
@@ -102,11 +106,13 @@ def soc_after(t, k, soc, next_out, within_out):
     (``within_out``): the terminal power held to the charge limit at ``soc`` (regeneration beyond
     it goes to the friction brakes, a running engine's surplus is cut by the battery's
     protection; its fuel stays the request's, an upper bound), the current by the closed-form
-    root at ``soc``'s OCV and resistance, a charging current storing only the coulombic share;
+    root at ``soc``'s OCV and resistance (at the step's battery temperature), a charging current
+    storing only the coulombic share;
     a replay's correction never carries the SOC past where the protection stops charge."""
-    ocv = _on_grid(t, t.ocv_v, soc)
-    r_dis, r_chg = _on_grid(t, t.r_discharge_ohm, soc), _on_grid(t, t.r_charge_ohm, soc)
-    lim_d, lim_c = _on_grid(t, t.discharge_limit_w, soc), _on_grid(t, t.charge_limit_w, soc)
+    ocv = _on_grid(t, t.ocv_v, soc) + t.ocv_offset_v[k]
+    f_r, f_lim = t.resistance_factor[k], t.limit_factor[k]
+    r_dis, r_chg = _on_grid(t, t.r_discharge_ohm, soc) * f_r, _on_grid(t, t.r_charge_ohm, soc) * f_r
+    lim_d, lim_c = _on_grid(t, t.discharge_limit_w, soc) * f_lim, _on_grid(t, t.charge_limit_w, soc) * f_lim
     per_coulomb = t.dt_s / (3600.0 * t.capacity_ah)
     for u in range(t.state_after.size):
         after = t.state_after[u]
@@ -251,12 +257,12 @@ def warm_reach(t, w, thermal, reach_out):
 
 
 @jit_parallel
-def backward_kernel(t, cost_to_go, fuel, nxt, total, ok, within):
-    """Fill ``cost_to_go[k]`` for k = n-1 .. 0 from ``cost_to_go[n]`` (the terminal cost), the
-    grid's SOC points of a step in parallel threads; ``fuel``, ``nxt``, ``total``: (S, 3, U),
-    ``ok`` and ``within`` (S, U) scratch, a slice per SOC point."""
+def backward_kernel(t, cost_to_go, k_first, fuel, nxt, total, ok, within):
+    """Fill ``cost_to_go[k]`` for k = n-1 .. ``k_first`` from ``cost_to_go[n]`` (the terminal
+    cost), the grid's SOC points of a step in parallel threads; ``fuel``, ``nxt``, ``total``:
+    (S, 3, U), ``ok`` and ``within`` (S, U) scratch, a slice per SOC point."""
     n = t.fuel_kg.shape[0]
-    for k in range(n - 1, -1, -1):
+    for k in range(n - 1, k_first - 1, -1):
         for i in prange(t.soc_grid.size):
             stage_totals(t, cost_to_go[k + 1], k, t.soc_grid[i], fuel[i], nxt[i], total[i], ok[i], within[i])
             for e in range(3):

@@ -6,9 +6,11 @@ in power-split or parallel mode, ``CandidateSet``) taken from an engine state (o
 power-split mode, running in parallel mode with the generator brake locked). Its
 fuel and its SOC change come from the quasi-static model (``hev_env.control.quasi_static``), with
 the engine at the temperature the last replay measured at that step (a cold engine's extra
-friction costs fuel), and the battery's current from its terminal power at the SOC. What the
+friction costs fuel), and the battery's current from its terminal power at the SOC, with its OCV,
+resistance and limits at the battery temperature the last replay measured there (the ambient
+before any: a warmer pack's lower resistance makes electric driving cheaper). What the
 quasi-static model cannot see - an engine start's crank energy and the time it burns nothing, the
-engine's speed transients, the driver's lag, the battery's RC branch and temperature - is learnt
+engine's speed transients, the driver's lag, the battery's RC branch - is learnt
 from the replays: after each one, every step's measured fuel and SOC change, less the model's for
 the control played, is kept as a correction of that step for the transition class played (from
 one engine state to another: a start, a stop, the generator brake's engagement and release each
@@ -75,6 +77,7 @@ class ReplayLog(NamedTuple):
     fuel_kg: np.ndarray
     engine_temp_c: np.ndarray  # before each step
     warm_up: np.ndarray  # the low-level control held the engine on to warm it
+    battery_temp_c: np.ndarray  # before each step
 
     @property
     def total_fuel_kg(self) -> float:
@@ -115,6 +118,7 @@ class StageModel:
         self.prior_fuel_kg[[START, START_PARALLEL]] = start_fuel_prior_kg  # until a replay measures what a start costs
         self.fuel_corr_kg[:] = self.prior_fuel_kg
         self._grid_battery = m.battery_tables(soc_grid)
+        self._battery_at(np.full(n, float(ambient_temp_c)))  # (the plant's battery starts at the ambient)
         size = self.candidates.size
         self._fuel, self._next, self._total = np.empty((3, size)), np.empty((3, size)), np.empty((3, size))
         self._ok = np.empty(size, np.bool_)
@@ -187,6 +191,12 @@ class StageModel:
         if not self.feasible.any(axis=1).all():
             self._cannot_follow(int(np.flatnonzero(~self.feasible.any(axis=1))[0]))
 
+    def _battery_at(self, battery_temp_c: np.ndarray) -> None:
+        """The battery's temperature per step, and its OCV offset and factors there."""
+        self.battery_temp_c = np.asarray(battery_temp_c, float).copy()
+        self._battery_terms = self.model.battery_temperature_terms(self.battery_temp_c)
+        self._tables = self._warm_tables = None
+
     def _cannot_follow(self, k: int) -> None:
         m = self.model
         wheel_kw = m.tractive_power(self.speed[k], self.accel[k], self.grade[k]) / 1e3
@@ -202,7 +212,7 @@ class StageModel:
             self._tables = Tables(self.fuel_kg, self.battery_power_w, self.feasible, self.fuel_corr_kg,
                                   self.soc_corr, self.state_after, self.soc_grid, *self._grid_battery,
                                   self.discharge_limit_w, self.charge_limit_w, self.model.capacity_ah,
-                                  self.model.coulombic_efficiency, self.dt, self.full_soc)
+                                  self.model.coulombic_efficiency, self.dt, self.full_soc, *self._battery_terms)
         return self._tables
 
     def warm_tables(self) -> WarmTables | None:
@@ -241,6 +251,7 @@ class StageModel:
         """Take a replay's temperatures and warm-up, and its residuals as the corrections (half
         way towards a new measurement of a stage measured before, so that plans that alternate
         settle)."""
+        self._battery_at(log.battery_temp_c)
         self._tabulate(log.engine_temp_c, log.warm_up)
         cls = transition_class(log.state, self.state_after[log.control])
         dummy = np.zeros((self.soc_grid.size, 3))

@@ -6,7 +6,7 @@ ranked by SOC-corrected fuel among the settings that end every training cycle wi
     python scripts/tune_ecms.py [--vehicle escape_hybrid_2005] [--cycles synthetic:100..109,urban:100..109]
         [--equivalence-factor 2.65,2.8,2.95] [--soc-gain 20,28] [--soc-integral-gain 0.003,0.03,0.1]
         [--regen-reserve 0.5,0.6,0.7] [--warm-up-feedback 0] [--warm-up-release 150,200]
-        [--start-penalty 0.1] [--stop-penalty 0.2]
+        [--start-penalty 0.1] [--stop-penalty 0.2] [--per-cycle]
 
 The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
 driving) that no benchmark or validation uses; check the winner on the built-in cycles and other
@@ -93,6 +93,8 @@ def main():
     parser.add_argument("--start-penalty", default="0.1", help="start_penalty_g values [g]")
     parser.add_argument("--stop-penalty", default="0.2", help="stop_penalty_g values [g]")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
+    parser.add_argument("--per-cycle", action="store_true",
+                        help="also print each setting's SOC-corrected fuel and final - initial SOC per cycle")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
     cycles = _cycles(args.cycles)
@@ -115,6 +117,13 @@ def main():
     for mean_ratio, worst, starts, setting in rows:
         print("| " + " | ".join(f"{setting[k]:g}" for k in KEYS)
               + f" | {mean_ratio:.4f} | {worst:.3f} | {starts:.1f} | {'yes' if worst <= args.soc_band else 'no'} |")
+    if args.per_cycle:
+        print("\nPer cycle: SOC-corrected L/100 km (final - initial SOC)\n")
+        print("| " + " | ".join(KEYS) + " | " + " | ".join(cycles) + " |")
+        print("|" + "---|" * (len(KEYS) + len(cycles)))
+        for setting, out in results:
+            print("| " + " | ".join(f"{setting[k]:g}" for k in KEYS) + " | "
+                  + " | ".join(f"{fuel:.3f} ({d_soc:+.3f})" for fuel, d_soc, _ in out) + " |")
 
 
 if __name__ == "__main__":

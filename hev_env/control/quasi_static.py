@@ -21,12 +21,14 @@ import numpy as np
 
 from ..params import Vehicle
 from ..plant._jit import entry_point, jit
+from ..plant.battery import open_circuit_voltage, resistance_temperature_factor
 from ..plant.engine import cold_factor, friction_torque, fuel_rate, max_torque
 from ..plant.electric_machine import torque_limit
 from ..plant.maps import curve_arrays, interp1
 from ..plant.plant import DEFAULT_DT_S, build_plant_params
 from ..plant.road_load import road_grade, road_load_force
 from ..plant.transaxle import transaxle_drag
+from ..units import KELVIN
 from .loop import build_control_params
 from .low_level import engine_speed_window, regen_share
 from .machines import electrical_power, engine_share_at_mg2
@@ -100,6 +102,18 @@ def evaluate_candidates(p, lp, tables, v_ref, speed, t_axle, charge_limit, engin
         feasible[k] = ok
 
 
+@jit
+def battery_temperature_terms(p, tables, temps_k, ocv_offset_v, resistance_factor, limit_factor):
+    """For each battery temperature of ``temps_k``: the OCV's offset from the reference
+    temperature's [V], the internal resistance's factor (Arrhenius) and the power limits' factor,
+    as the plant's battery computes them (docs/model.md §6)."""
+    for k in range(temps_k.size):
+        t = temps_k[k]
+        ocv_offset_v[k] = open_circuit_voltage(p, tables, 0.5, t) - open_circuit_voltage(p, tables, 0.5, p.reference_temp_k)
+        resistance_factor[k] = resistance_temperature_factor(p, t)
+        limit_factor[k] = interp1(tables, p.limit_vs_temp, t)
+
+
 class QuasiStaticModel:
     """The vehicle's quasi-static model (see the module docstring)."""
 
@@ -156,10 +170,19 @@ class QuasiStaticModel:
 
     # --- battery ---------------------------------------------------------------------------------
     def power_limits(self, soc):
-        """(discharge, charge) power limits [W] at SOC(s), at the reference temperature."""
+        """(discharge, charge) power limits [W] at SOC(s), before their temperature derating
+        (a factor of :meth:`battery_temperature_terms`: 1 from 10 to 45 C on the shipped vehicles)."""
         bat = self.params.battery
         return (bat.discharge_power_max_w * np.interp(soc, *self._dis_vs_soc),
                 bat.charge_power_max_w * np.interp(soc, *self._chg_vs_soc))
+
+    def battery_temperature_terms(self, temp_c) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """At each battery temperature [deg C]: (the OCV's offset [V] from :meth:`battery_tables`'
+        reference temperature, the factor on its resistances, the factor on :meth:`power_limits`)."""
+        temps_k = np.ascontiguousarray(temp_c, dtype=np.float64).reshape(-1) + KELVIN
+        out = np.empty(temps_k.size), np.empty(temps_k.size), np.empty(temps_k.size)
+        battery_temperature_terms(self.params.battery, self.tables, temps_k, *out)
+        return out
 
     def battery_tables(self, soc):
         """(OCV [V], discharge and charge resistance [ohm]) at SOC(s), at the reference temperature."""

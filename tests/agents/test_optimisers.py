@@ -254,6 +254,43 @@ def test_dp_stage_battery_arithmetic():
     assert st.fuel_corr_kg[k, 1] == pytest.approx(COARSE.start_cost_g * 1e-3)
 
 
+def test_dp_stages_price_the_battery_at_its_replayed_temperature():
+    """A warmer pack: its OCV lower by the temperature coefficient, its resistances lower by the
+    Arrhenius factor, its limits derated above 45 C (from the vehicle's parameters); a stage's
+    SOC change is the closed-form current there; an iterated solve prices its stages at the
+    battery temperatures its replays measured."""
+    vehicle = hev_env.load_vehicle()
+    bat = vehicle.battery
+    m = QuasiStaticModel(vehicle)
+    offset, f_r, f_lim = m.battery_temperature_terms([25.0, 35.0, 50.0])
+    ref_k = bat.reference_temp_c + 273.15
+    assert bat.reference_temp_c == 25.0 and bat.ocv_temp_coeff_v_per_k < 0
+    assert offset == pytest.approx([0.0, 10.0 * bat.ocv_temp_coeff_v_per_k, 25.0 * bat.ocv_temp_coeff_v_per_k])
+    assert f_r == pytest.approx([1.0, *np.exp(bat.resistance_activation_k * (1.0 / (np.array([35.0, 50.0]) + 273.15)
+                                                                         - 1.0 / ref_k))])
+    assert f_lim == pytest.approx([1.0, 1.0, 0.75])  # (the derating: 1 at 45 C, 0.5 at 55 C)
+
+    sol = solve(vehicle, hev_env.load_cycle(SHORT), grid=COARSE, iterate=False, engine_temp_c=90.0)
+    st = sol.stages
+    st._battery_at(np.full(st.n, 40.0))
+    k = int(np.argmax(st.accel))
+    _, nxt, _, ok = st.stage(k, 0.6, np.zeros((st.soc_grid.size, 3)))
+    (off40,), (f40,), _ = m.battery_temperature_terms([40.0])
+    ocv0, r_dis, r_chg = (float(x) for x in m.battery_tables(0.6))
+    ocv = ocv0 + off40
+    for u in np.flatnonzero(ok):
+        p = st.battery_power_w[k, u]
+        r = (r_dis if p > 0 else r_chg) * f40
+        current = (ocv - np.sqrt(ocv * ocv - 4.0 * r * p)) / (2.0 * r)
+        stored = current if current >= 0 else m.coulombic_efficiency * current
+        assert nxt[0, u] == pytest.approx(0.6 - stored / (3600.0 * m.capacity_ah), abs=1e-12)
+
+    iterated = solve(vehicle, hev_env.load_cycle(SHORT), grid=COARSE)
+    assert iterated.stages.battery_temp_c[0] == 25.0  # (the ambient, where the plant's battery starts)
+    assert iterated.stages.battery_temp_c[-1] > 25.05  # the replay's: the pack warms over the cycle
+    assert iterated.plan.battery_temp_c == pytest.approx(iterated.stages.battery_temp_c)
+
+
 def test_dp_refuses_a_cycle_the_vehicle_cannot_follow():
     with pytest.raises(ConfigError, match=r"'wot_0_60_0' cannot be followed at t = 1-2 s: it asks \d+ kW"):
         solve(hev_env.load_vehicle(), hev_env.load_cycle("wot_0_60_0"))
