@@ -99,7 +99,7 @@ class Iteration:
 @dataclass
 class DPSolution:
     stages: StageModel  # the chosen policy's stages
-    cost_to_go: np.ndarray | None  # (steps + 1, SOC grid, engine state) [kg]
+    cost_to_go: np.ndarray | None  # (steps + 1, SOC grid, engine state) [kg]; NaN before warm_steps (warm_cost_to_go's)
     soc_initial: float
     plan: ReplayLog | None  # the policy run on the corrected stages from the initial SOC
     replay: ReplayLog | None  # the policy's replay in the plant (None: not replayed)

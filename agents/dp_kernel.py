@@ -46,7 +46,7 @@ class Tables(NamedTuple):
     ocv_v: np.ndarray  # (S,)
     r_discharge_ohm: np.ndarray
     r_charge_ohm: np.ndarray
-    discharge_limit_w: np.ndarray
+    discharge_limit_w: np.ndarray  # (S,) before the temperature's derating (limit_factor)
     charge_limit_w: np.ndarray
     capacity_ah: float
     coulombic_efficiency: float
@@ -114,6 +114,7 @@ def soc_after(t, k, soc, next_out, within_out):
     r_dis, r_chg = _on_grid(t, t.r_discharge_ohm, soc) * f_r, _on_grid(t, t.r_charge_ohm, soc) * f_r
     lim_d, lim_c = _on_grid(t, t.discharge_limit_w, soc) * f_lim, _on_grid(t, t.charge_limit_w, soc) * f_lim
     per_coulomb = t.dt_s / (3600.0 * t.capacity_ah)
+    cap = max(soc, t.full_soc) if lim_c > 0.0 else soc  # (a pack too hot to charge takes none anywhere)
     for u in range(t.state_after.size):
         after = t.state_after[u]
         pb = max(t.battery_power_w[k, u], -lim_c)
@@ -123,7 +124,7 @@ def soc_after(t, k, soc, next_out, within_out):
         base = soc - stored * per_coulomb
         within_out[u] = pb <= lim_d
         for e in range(3):
-            next_out[e, u] = min(base + t.soc_corr[k, 3 * e + after], max(soc, t.full_soc))
+            next_out[e, u] = min(base + t.soc_corr[k, 3 * e + after], cap)
 
 
 @jit

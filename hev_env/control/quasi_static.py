@@ -109,6 +109,7 @@ def battery_temperature_terms(p, tables, temps_k, ocv_offset_v, resistance_facto
     as the plant's battery computes them (docs/model.md §6)."""
     for k in range(temps_k.size):
         t = temps_k[k]
+        # (the plant's offset is the same at every SOC: read at one)
         ocv_offset_v[k] = open_circuit_voltage(p, tables, 0.5, t) - open_circuit_voltage(p, tables, 0.5, p.reference_temp_k)
         resistance_factor[k] = resistance_temperature_factor(p, t)
         limit_factor[k] = interp1(tables, p.limit_vs_temp, t)

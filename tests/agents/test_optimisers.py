@@ -257,8 +257,8 @@ def test_dp_stage_battery_arithmetic():
 def test_dp_stages_price_the_battery_at_its_replayed_temperature():
     """A warmer pack: its OCV lower by the temperature coefficient, its resistances lower by the
     Arrhenius factor, its limits derated above 45 C (from the vehicle's parameters); a stage's
-    SOC change is the closed-form current there; an iterated solve prices its stages at the
-    battery temperatures its replays measured."""
+    SOC change is the closed-form current there; a replay's battery temperatures are what the
+    stages learn and price the next solve at."""
     vehicle = hev_env.load_vehicle()
     bat = vehicle.battery
     m = QuasiStaticModel(vehicle)
@@ -271,7 +271,7 @@ def test_dp_stages_price_the_battery_at_its_replayed_temperature():
     assert f_lim == pytest.approx([1.0, 1.0, 0.75])  # (the derating: 1 at 45 C, 0.5 at 55 C)
 
     sol = solve(vehicle, hev_env.load_cycle(SHORT), grid=COARSE, iterate=False, engine_temp_c=90.0)
-    st = sol.stages
+    st = sol.stages.copy()
     st._battery_at(np.full(st.n, 40.0))
     k = int(np.argmax(st.accel))
     _, nxt, _, ok = st.stage(k, 0.6, np.zeros((st.soc_grid.size, 3)))
@@ -285,10 +285,14 @@ def test_dp_stages_price_the_battery_at_its_replayed_temperature():
         stored = current if current >= 0 else m.coulombic_efficiency * current
         assert nxt[0, u] == pytest.approx(0.6 - stored / (3600.0 * m.capacity_ah), abs=1e-12)
 
-    iterated = solve(vehicle, hev_env.load_cycle(SHORT), grid=COARSE)
-    assert iterated.stages.battery_temp_c[0] == 25.0  # (the ambient, where the plant's battery starts)
-    assert iterated.stages.battery_temp_c[-1] > 25.05  # the replay's: the pack warms over the cycle
-    assert iterated.plan.battery_temp_c == pytest.approx(iterated.stages.battery_temp_c)
+    assert (sol.stages.battery_temp_c == 25.0).all()  # before any replay: the ambient, where the pack starts
+    log = replay(sol, DriveSession(vehicle, hev_env.load_cycle(SHORT), control_dt_s=1.0, soc_initial=0.6,
+                                   engine_temp_c=90.0))
+    assert log.battery_temp_c[-1] > log.battery_temp_c[0] + 0.05  # the pack warms over the cycle
+    learnt = sol.stages.copy()
+    learnt.learn(log)
+    assert learnt.battery_temp_c == pytest.approx(log.battery_temp_c)
+    assert learnt.tables().resistance_factor == pytest.approx(m.battery_temperature_terms(log.battery_temp_c)[1])
 
 
 def test_dp_refuses_a_cycle_the_vehicle_cannot_follow():
