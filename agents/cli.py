@@ -416,11 +416,24 @@ def cmd_export_policy(args) -> int:
                          "pass --trust-policy to confirm you trust them")
     controller = TrustedSB3Controller(args.folder, args.algo)
     sb3_policy = controller.policy
+    recorded = sb3_policy.meta.get("vehicle")  # (the run's config.yaml, where there is one)
+    if args.vehicle and recorded and args.vehicle != recorded:
+        raise UsageError(f"{args.folder}: its run configuration says it was trained on {recorded}, not --vehicle "
+                         f"{args.vehicle}")
+    vehicle = args.vehicle or recorded
+    recorded_dt = sb3_policy.meta.get("control_dt_s")
+    if args.control_dt is not None and recorded_dt is not None and abs(args.control_dt - float(recorded_dt)) > 1e-9:
+        raise UsageError(f"{args.folder}: its run configuration says it acts every {float(recorded_dt):g} s, not "
+                         f"--control-dt {args.control_dt:g}")
+    control_dt = args.control_dt if args.control_dt is not None else float(recorded_dt or 1.0)
+    if not control_dt > 0:
+        raise UsageError(f"--control-dt {control_dt:g} is not allowed: expected a control step above 0 s")
     out = Path(args.out or args.folder)
-    env_kwargs = with_whole_law(controller.design_kwargs, args.vehicle or DEFAULT_VEHICLE)
+    # (a run that names no vehicle trained on the environment's default)
+    env_kwargs = with_whole_law(controller.design_kwargs, vehicle or DEFAULT_VEHICLE)
     try:
         export_policy(sb3_policy.model, args.algo, out, sb3_policy.normalizer,
-                      {"vehicle": args.vehicle, "control_dt_s": args.control_dt, "converted_from": str(args.folder),
+                      {"vehicle": vehicle, "control_dt_s": control_dt, "converted_from": str(args.folder),
                        "env_kwargs": env_kwargs})
     except OSError as exc:
         raise UsageError(f"{out}: cannot write: {exc.strerror or exc}") from None
@@ -561,8 +574,9 @@ def _add_export_policy(sub) -> None:
                                                "project's safe policy format")
     exp.add_argument("folder", help="a folder with model.zip (or the zip itself)")
     exp.add_argument("--algo", choices=("ppo", "sac", "td3"), default="ppo", help="its algorithm (default ppo)")
-    exp.add_argument("--vehicle", help="the vehicle it was trained on (recorded; runs on another vehicle are refused)")
-    exp.add_argument("--control-dt", type=float, default=1.0, help="its control step in s (default 1)")
+    exp.add_argument("--vehicle", help="the vehicle it was trained on (default: its run configuration's; recorded, "
+                                       "runs on another vehicle are refused)")
+    exp.add_argument("--control-dt", type=float, help="its control step in s (default: its run configuration's, or 1)")
     exp.add_argument("--out", help="folder for policy.json and weights.npz (default: the same folder)")
     exp.add_argument("--trust-policy", action="store_true", help="confirm that you trust the files: reading them runs "
                                                                  "any code pickled inside")

@@ -136,3 +136,32 @@ def test_a_policy_without_its_statistics_is_refused(tmp_path):
     np.savez(folder / WEIGHTS_FILE, **arrays)
     with pytest.raises(ConfigError, match="trained with normalised observations"):
         LearnedController(folder)
+
+
+@pytest.mark.filterwarnings("ignore:.*unpickles it:UserWarning")  # (the file is this test's own)
+def test_export_policy_takes_the_vehicle_and_control_step_its_run_recorded(tmp_path, capsys):
+    """A residual run on the Prius with one law term changed: the exported policy records the
+    Prius, its control step and the Prius's whole law under that term (not the default vehicle's);
+    a --vehicle or --control-dt against the run's record is one clear error, status 2."""
+    sb3 = pytest.importorskip("stable_baselines3")
+    from hev_env.control.equivalence_law import SHIPPED_LAWS
+    from hev_env.envs import PowerSplitHEVEnv
+
+    env_kwargs = {"vehicle": "prius_2010", "cycle": "stop_and_go", "control_dt_s": 2.0,
+                  "action_mode": "equivalence_residual", "equivalence_law": {"soc_gain": 30.0}}
+    env = PowerSplitHEVEnv(**env_kwargs)
+    run = tmp_path / "run"
+    run.mkdir()
+    sb3.PPO("MlpPolicy", env, n_steps=8, batch_size=8, device="cpu").save(str(run / "model.zip"))
+    (run / "config.yaml").write_text(json.dumps({"env_kwargs": env_kwargs}))  # (YAML reads JSON)
+    for wrong in (["--vehicle", "escape_hybrid_2005"], ["--control-dt", "1"]):
+        assert main(["export-policy", str(run), "--trust-policy", *wrong]) == 2
+        assert "its run configuration says" in capsys.readouterr().err
+    out = tmp_path / "safe"
+    assert main(["export-policy", str(run), "--trust-policy", "--out", str(out)]) == 0
+    meta = json.loads((out / POLICY_FILE).read_text())
+    law = meta["env_kwargs"]["equivalence_law"]
+    assert meta["vehicle"] == "prius_2010" and meta["control_dt_s"] == 2.0
+    assert law["soc_gain"] == 30.0
+    assert law["equivalence_factor"] == SHIPPED_LAWS["prius_2010"].equivalence_factor != \
+        SHIPPED_LAWS["escape_hybrid_2005"].equivalence_factor
