@@ -53,6 +53,7 @@ DP_TARGET_MISS = 0.005  # a DP replay further than this from the run's final SOC
 FAR_FROM_INITIAL_SOC = 0.02  # a run ending further than this from its initial SOC gets a second DP solve, from scratch
 WILDCARDS = "*?["
 ABOVE_DP_MARGIN = 1e-6  # percent: rounding, not a better controller (any row above 100 % is flagged)
+CYCLES_PER_PANEL = 6  # benchmark.png: at most this many cycles side by side
 DP_TOLERANCE_PCT = 0.3  # the DP's stated optimality: no controller scores above 100 + this
 # a row is flagged for drivability where it is this much worse than ECMS on the same cycle and SOC
 # (EST: margins above the run-to-run spread of the shipped controllers, so that a flag means a
@@ -296,16 +297,20 @@ def bar_chart(rows, path) -> None:
     from matplotlib.patches import Patch
     from matplotlib.ticker import MultipleLocator
 
-    cycles = list(dict.fromkeys(r["cycle"] for r in rows))
+    all_cycles = list(dict.fromkeys(r["cycle"] for r in rows))
     controllers = list(dict.fromkeys(r["controller"] for r in rows))
     socs = list(dict.fromkeys(r["soc_initial"] for r in rows))
     pcts = [r["pct_of_dp"] for r in rows if r["pct_of_dp"] is not None]
     low = math.floor(min(pcts, default=90.0)) - 2.0
-    fig = Figure(figsize=(max(8.0, 1.6 * len(cycles) * max(len(controllers), 2) / 2), 4.5 * len(socs)),
+    # many cycles wrap onto more panels, so that the labels stay readable
+    per_panel = math.ceil(len(all_cycles) / math.ceil(len(all_cycles) / CYCLES_PER_PANEL))
+    chunks = [all_cycles[i:i + per_panel] for i in range(0, len(all_cycles), per_panel)]
+    panels = [(soc, part, n) for soc in socs for n, part in enumerate(chunks)]
+    fig = Figure(figsize=(max(8.0, 1.6 * per_panel * max(len(controllers), 2) / 2), 4.5 * len(panels)),
                  constrained_layout=True)
-    axes = np.atleast_1d(fig.subplots(len(socs), 1))
+    axes = np.atleast_1d(fig.subplots(len(panels), 1))
     width = 0.8 / len(controllers)
-    for ax, soc in zip(axes, socs):
+    for ax, (soc, cycles, part) in zip(axes, panels):
         for i, c in enumerate(controllers):
             for j, cy in enumerate(cycles):
                 r = next((r for r in rows if r["cycle"] == cy and r["controller"] == c and r["soc_initial"] == soc), None)
@@ -322,7 +327,8 @@ def bar_chart(rows, path) -> None:
         ax.grid(axis="y", linewidth=0.4, alpha=0.6)
         ax.axhline(100.0, color="black", linewidth=0.8)
         ax.set_ylabel("% of the DP optimum (fuel, same final SOC)")
-        ax.set_title(f"{rows[0]['vehicle']}, initial SOC {soc:.2f} (hatched: not charge-sustaining)")
+        of = f", part {part + 1} of {len(chunks)}" if len(chunks) > 1 else ""
+        ax.set_title(f"{rows[0]['vehicle']}, initial SOC {soc:.2f}{of} (hatched: not charge-sustaining)")
         # the legend's own patches: a controller's colour plain, the hatch once for what it means
         handles = [Patch(facecolor=f"C{i}", edgecolor="black", linewidth=0.4, label=c) for i, c in enumerate(controllers)]
         handles.append(Patch(facecolor="white", edgecolor="black", hatch="//", linewidth=0.4, label="not charge-sustaining"))

@@ -467,3 +467,21 @@ def test_the_default_benchmark_needs_neither_torch_nor_stable_baselines3():
     assert done.returncode == 0, done.stderr[-2000:]
     rows = json.loads(done.stdout)["rows"]
     assert [r["controller"] for r in rows] == ["rule", "ecms", "dp", "ppo"]
+
+
+def test_the_bar_chart_wraps_many_cycles_onto_panels_a_reader_can_read(tmp_path):
+    """16 cycles from two SOCs: panels of at most CYCLES_PER_PANEL cycles (three per SOC), so
+    the figure is no wider than six cycles' worth and one panel tall per part."""
+    from PIL import Image
+
+    from hev_agents.benchmark import CYCLES_PER_PANEL, bar_chart
+
+    rows = [{"cycle": f"c{j}", "controller": c, "soc_initial": soc, "vehicle": "v", "pct_of_dp": 95.0 + i,
+             "soc_corrected_mpg": 40.0, "charge_sustaining": True}
+            for soc in (0.5, 0.7) for j in range(16) for i, c in enumerate(("rule", "ecms", "dp"))]
+    bar_chart(rows, tmp_path / "wide.png")
+    bar_chart([r for r in rows if r["cycle"] in ("c0", "c1")], tmp_path / "narrow.png")
+    wide, narrow = Image.open(tmp_path / "wide.png").size, Image.open(tmp_path / "narrow.png").size
+    assert CYCLES_PER_PANEL == 6
+    assert wide == (1440, 2 * 3 * 450)  # (dpi 100: 1.6 in x 6 cycles x 3 controllers / 2 wide, 2 SOCs x 3 parts tall)
+    assert narrow == (800, 2 * 450)
