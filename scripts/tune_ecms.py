@@ -7,6 +7,7 @@ ranked by SOC-corrected fuel among the settings that end every training cycle wi
         [--equivalence-factor 2.65,2.8,2.95] [--soc-gain 20,28] [--soc-integral-gain 0.003,0.03,0.1]
         [--regen-reserve 0.5,0.6,0.7] [--warm-up-feedback 0] [--warm-up-release 150,200]
         [--start-penalty 0.1] [--stop-penalty 0.2] [--per-cycle]
+    python scripts/tune_ecms.py --hindsight --cycles ftp75,udds,hwfet,wltc,nedc [--vehicle prius_2010]
 
 The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
 driving) that no benchmark or validation uses; check the winner on the built-in cycles and other
@@ -80,6 +81,46 @@ def _run(job) -> tuple[dict, list[tuple[float, float, float]]]:
     return setting, out
 
 
+def _hindsight(job) -> tuple[str, float, float, float | None, float]:
+    """ECMS with a constant factor (no SOC feedback, no reserve), the factor bisected on the cycle
+    itself until the run ends charge-sustaining: the best a causal ECMS could do if it knew the
+    cycle's factor in advance. (cycle, factor, final - initial SOC, % of DP, shipped's % of DP)"""
+    from hev_agents.benchmark import dp_fuel_to, dp_solutions
+    from hev_agents.dp import solve
+
+    vehicle_name, name = job
+    vehicle, cycle = hev_env.load_vehicle(vehicle_name), hev_env.load_cycle(name)
+    base = solve(vehicle, cycle)
+
+    def run(config):
+        m = hev_env.simulate(vehicle, cycle, ECMS(config)).metrics
+        f = dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"])
+        return m, (None if f is None else 100.0 * f / m["fuel_kg"])
+
+    def constant(s0):
+        return load_ecms_config(overrides={"equivalence_factor": s0, "soc_gain": 0.0, "soc_integral_gain": 0.0,
+                                           "regen_reserve": 0.0}, vehicle=vehicle_name)
+
+    lo, hi = 1.5, 4.5  # J/J: a factor that drains, one that charges
+    for _ in range(12):
+        mid = 0.5 * (lo + hi)
+        m = hev_env.simulate(vehicle, cycle, ECMS(constant(mid))).metrics
+        lo, hi = (mid, hi) if m["soc_final"] < m["soc_initial"] else (lo, mid)
+    m, pct = run(constant(hi))
+    return name, hi, m["soc_final"] - m["soc_initial"], pct, run(load_ecms_config(vehicle=vehicle_name))[1]
+
+
+def hindsight(vehicle: str, cycles: list[str], workers: int) -> None:
+    with ProcessPoolExecutor(workers) as pool:
+        rows = list(pool.map(_hindsight, [(vehicle, c) for c in cycles]))
+    print(f"{vehicle}: ECMS with the constant factor that ends each cycle charge-sustaining, found on that cycle\n")
+    print("| cycle | factor | final - initial SOC | % of DP | shipped ECMS, % of DP |")
+    print("|---|---|---|---|---|")
+    for name, s0, d_soc, pct, shipped in rows:
+        shown = "-" if pct is None else f"{pct:.2f}"
+        print(f"| {name} | {s0:.3f} | {d_soc:+.4f} | {shown} | {shipped:.2f} |")
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
@@ -95,9 +136,15 @@ def main():
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--per-cycle", action="store_true",
                         help="also print each setting's SOC-corrected fuel and final - initial SOC per cycle")
+    parser.add_argument("--hindsight", action="store_true",
+                        help="instead of the search: per cycle, the constant factor that ends it charge-sustaining, "
+                             "found on the cycle itself, and its % of the DP against the shipped ECMS's")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
     cycles = _cycles(args.cycles)
+    if args.hindsight:
+        hindsight(args.vehicle, cycles, args.workers)
+        return
     grid = [dict(zip(KEYS, values)) for values in itertools.product(
         _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),
         _floats(args.regen_reserve), _floats(args.warm_up_feedback),
