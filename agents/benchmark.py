@@ -292,7 +292,8 @@ def to_csv(rows) -> str:
 
 def bar_chart(rows, path) -> None:
     """% of DP per cycle and controller, on an axis that resolves 1 %, each bar labelled with its
-    percentage and SOC-corrected mpg (one panel per initial SOC)."""
+    percentage and SOC-corrected mpg (a panel per initial SOC, and per part of at most
+    ``CYCLES_PER_PANEL`` cycles)."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
     from matplotlib.ticker import MultipleLocator
@@ -305,7 +306,7 @@ def bar_chart(rows, path) -> None:
     # many cycles wrap onto more panels, so that the labels stay readable
     per_panel = math.ceil(len(all_cycles) / math.ceil(len(all_cycles) / CYCLES_PER_PANEL))
     chunks = [all_cycles[i:i + per_panel] for i in range(0, len(all_cycles), per_panel)]
-    panels = [(soc, part, n) for soc in socs for n, part in enumerate(chunks)]
+    panels = [(soc, chunk, n) for soc in socs for n, chunk in enumerate(chunks)]
     fig = Figure(figsize=(max(8.0, 1.6 * per_panel * max(len(controllers), 2) / 2), 4.5 * len(panels)),
                  constrained_layout=True)
     axes = np.atleast_1d(fig.subplots(len(panels), 1))

@@ -416,21 +416,24 @@ def cmd_export_policy(args) -> int:
                          "pass --trust-policy to confirm you trust them")
     controller = TrustedSB3Controller(args.folder, args.algo)
     sb3_policy = controller.policy
-    recorded = sb3_policy.meta.get("vehicle")  # (the run's config.yaml, where there is one)
+    recorded = sb3_policy.meta.get("vehicle")  # (the run's config.yaml, as its own policies record it)
     if args.vehicle and recorded and args.vehicle != recorded:
         raise UsageError(f"{args.folder}: its run configuration says it was trained on {recorded}, not --vehicle "
                          f"{args.vehicle}")
     vehicle = args.vehicle or recorded
     recorded_dt = sb3_policy.meta.get("control_dt_s")
-    if args.control_dt is not None and recorded_dt is not None and abs(args.control_dt - float(recorded_dt)) > 1e-9:
-        raise UsageError(f"{args.folder}: its run configuration says it acts every {float(recorded_dt):g} s, not "
+    if args.control_dt is not None and recorded_dt is not None and abs(args.control_dt - recorded_dt) > 1e-9:
+        raise UsageError(f"{args.folder}: its run configuration says it acts every {recorded_dt:g} s, not "
                          f"--control-dt {args.control_dt:g}")
-    control_dt = args.control_dt if args.control_dt is not None else float(recorded_dt or 1.0)
+    control_dt = args.control_dt if args.control_dt is not None else (recorded_dt or 1.0)
     if not control_dt > 0:
         raise UsageError(f"--control-dt {control_dt:g} is not allowed: expected a control step above 0 s")
+    design = controller.design_kwargs
+    if vehicle is None and design.get("action_mode") == "equivalence_residual":
+        raise UsageError(f"{args.folder}: nothing records the vehicle it was trained on, and its ECMS law depends on "
+                         "it: give --vehicle")
     out = Path(args.out or args.folder)
-    # (a run that names no vehicle trained on the environment's default)
-    env_kwargs = with_whole_law(controller.design_kwargs, vehicle or DEFAULT_VEHICLE)
+    env_kwargs = with_whole_law(design, vehicle or DEFAULT_VEHICLE)
     try:
         export_policy(sb3_policy.model, args.algo, out, sb3_policy.normalizer,
                       {"vehicle": vehicle, "control_dt_s": control_dt, "converted_from": str(args.folder),

@@ -224,6 +224,11 @@ class StageModel:
             warm_reach(self.tables(), self._warm_tables, self.thermal, self._warm["reach"])
         return self._warm_tables
 
+    def _soc_cap(self, k: int, soc: float) -> float:
+        """The highest SOC a stage from ``soc`` at step ``k`` may reach (``dp_kernel.soc_after``)."""
+        charge_limit_w = np.interp(soc, self.soc_grid, self.charge_limit_w) * self._battery_terms[2][k]
+        return max(soc, self.full_soc) if charge_limit_w > 0.0 else soc
+
     @property
     def full_soc(self) -> float:
         """The grid's lowest SOC at which the battery takes no charge (inf: none)."""
@@ -262,7 +267,7 @@ class StageModel:
             model_dsoc = nxt[e, u] - self.soc_corr[k, c] - log.soc[k]
             w = DAMPING if self.measured[k, c] else 1.0
             self.fuel_corr_kg[k, c] += w * (log.fuel_kg[k] - model_fuel - self.fuel_corr_kg[k, c])
-            if nxt[e, u] < max(log.soc[k], self.full_soc):  # (at the full SOC the model's change is capped: unknown)
+            if nxt[e, u] < self._soc_cap(k, log.soc[k]):  # (where the model's change is capped: unknown)
                 self.soc_corr[k, c] += w * ((log.soc[k + 1] - log.soc[k]) - model_dsoc - self.soc_corr[k, c])
             self.measured[k, c] = True
         for c in range(len(CLASS_NAMES)):  # where a class was not played yet: its mean where it was ...

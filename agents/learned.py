@@ -25,7 +25,7 @@ from hev_env.control import SupervisoryCommand, SupervisoryController, Superviso
 from hev_env.errors import ConfigError
 from hev_env.yaml_files import read_yaml_file
 
-from .policy import POLICY_FILE, load_policy
+from .policy import POLICY_FILE, load_policy, trained_for
 
 SHIPPED_POLICY = "policies/ppo_escape_hybrid_2005"  # the Escape's; each vehicle's is policies/ppo_<vehicle>
 ALGOS = ("ppo", "sac", "td3")
@@ -223,7 +223,9 @@ class _TrustedSB3Policy:
         elif config.get("normalize"):
             raise ConfigError(f"{model_path}: the policy was trained with normalised observations and "
                               f"{norm_path.name} is missing beside it")
-        self.meta = {"vehicle": self.env_kwargs.get("vehicle"), "control_dt_s": self.env_kwargs.get("control_dt_s")}
+        # what the run trained for, recorded as its own policies record it (unknown without a run configuration)
+        vehicle, control_dt_s = trained_for(self.env_kwargs) if configs else (None, None)
+        self.meta = {"vehicle": vehicle, "control_dt_s": control_dt_s}
         space = self.model.action_space
         self.action_space = ({"type": "discrete", "n": int(space.n)} if hasattr(space, "n") else
                              {"type": "box", "low": space.low.tolist(), "high": space.high.tolist()})

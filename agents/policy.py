@@ -71,6 +71,22 @@ class Policy:
         return np.clip(z, low, high).astype(np.float32)
 
 
+def trained_for(env_kwargs) -> tuple[str | None, float]:
+    """The vehicle (None: a vehicle file, not a built-in name) and control step [s] a run with
+    these environment arguments trained for, as its policy records them (the environment's
+    defaults where the run gives none)."""
+    from hev_env import DEFAULT_VEHICLE
+
+    kwargs = env_kwargs or {}
+    vehicle = kwargs.get("vehicle", DEFAULT_VEHICLE)
+    try:
+        control_dt_s = float(kwargs.get("control_dt_s", 1.0))
+    except (TypeError, ValueError):
+        raise ConfigError(f"env_kwargs.control_dt_s = {kwargs.get('control_dt_s')!r} is not allowed: expected a number of "
+                          "seconds") from None
+    return (vehicle if isinstance(vehicle, str) and "/" not in vehicle else None), control_dt_s
+
+
 def with_whole_law(env_kwargs, vehicle_name: str) -> dict:
     """``env_kwargs`` with, for the ``equivalence_residual`` design, the whole ECMS law it drives
     by (``shipped_law``'s reading of the given terms: a whole law as it is, fewer terms over the

@@ -58,7 +58,7 @@ from hev_env.files import write_atomic, write_text_atomic
 from hev_env.yaml_files import load_yaml, read_yaml_file
 
 from .learned import ALGOS
-from .policy import TRAINING_ONLY_ENV_KWARGS, export_policy, with_whole_law
+from .policy import TRAINING_ONLY_ENV_KWARGS, export_policy, trained_for, with_whole_law
 from .pretrain import DEFAULTS as PRETRAIN_DEFAULTS, settings as pretrain_settings
 from .protocol import not_held_out, protocol
 
@@ -263,9 +263,8 @@ def _normalizer(model):
 
 def _policy_meta(params: dict) -> dict:
     kwargs = params.get("env_kwargs", {}) or {}
-    vehicle = kwargs.get("vehicle", hev_env.DEFAULT_VEHICLE)
-    return {"vehicle": vehicle if isinstance(vehicle, str) and "/" not in vehicle else None,
-            "control_dt_s": float(kwargs.get("control_dt_s", 1.0)), "dt_s": kwargs.get("dt_s"),
+    vehicle, control_dt_s = trained_for(kwargs)
+    return {"vehicle": vehicle, "control_dt_s": control_dt_s, "dt_s": kwargs.get("dt_s"),
             "env_kwargs": {k: v for k, v in kwargs.items() if k not in TRAINING_ONLY_ENV_KWARGS},
             "hev_env_version": hev_env.__version__}
 

@@ -81,44 +81,58 @@ def _run(job) -> tuple[dict, list[tuple[float, float, float]]]:
     return setting, out
 
 
-def _hindsight(job) -> tuple[str, float, float, float | None, float]:
+def _hindsight(job) -> tuple:
     """ECMS with a constant factor (no SOC feedback, no reserve), the factor bisected on the cycle
     itself until the run ends charge-sustaining: the best a causal ECMS could do if it knew the
-    cycle's factor in advance. (cycle, factor, final - initial SOC, % of DP, shipped's % of DP)"""
-    from hev_agents.benchmark import dp_fuel_to, dp_solutions
+    cycle's factor in advance. (cycle, factor, final - initial SOC, % of DP, the shipped law's
+    % of DP, a note); a % of DP is None where the DP reaches no figure."""
+    from hev_agents.benchmark import dp_fuel_to, dp_solutions, pct_of_dp
     from hev_agents.dp import solve
+    from hev_env.errors import ConfigError
 
-    vehicle_name, name = job
+    vehicle_name, name, lo, hi = job
     vehicle, cycle = hev_env.load_vehicle(vehicle_name), hev_env.load_cycle(name)
-    base = solve(vehicle, cycle)
+    try:
+        base = solve(vehicle, cycle)
+    except ConfigError as exc:
+        return name, None, None, None, None, str(exc)
 
-    def run(config):
-        m = hev_env.simulate(vehicle, cycle, ECMS(config)).metrics
-        f = dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"])
-        return m, (None if f is None else 100.0 * f / m["fuel_kg"])
+    def metrics(s0):
+        config = load_ecms_config(overrides={"equivalence_factor": s0, "soc_gain": 0.0, "soc_integral_gain": 0.0,
+                                             "regen_reserve": 0.0}, vehicle=vehicle_name)
+        return hev_env.simulate(vehicle, cycle, ECMS(config)).metrics
 
-    def constant(s0):
-        return load_ecms_config(overrides={"equivalence_factor": s0, "soc_gain": 0.0, "soc_integral_gain": 0.0,
-                                           "regen_reserve": 0.0}, vehicle=vehicle_name)
+    def score(m):
+        return pct_of_dp(dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"]), m)
 
-    lo, hi = 1.5, 4.5  # J/J: a factor that drains, one that charges
+    def gain(m):
+        return m["soc_final"] - m["soc_initial"]
+
+    shipped = score(hev_env.simulate(vehicle, cycle, ECMS(load_ecms_config(vehicle=vehicle_name))).metrics)
+    if not gain(metrics(lo)) < 0 < gain(metrics(hi)):
+        return name, None, None, None, shipped, f"no constant factor in {lo:g}-{hi:g} ends it charge-sustaining"
     for _ in range(12):
         mid = 0.5 * (lo + hi)
-        m = hev_env.simulate(vehicle, cycle, ECMS(constant(mid))).metrics
-        lo, hi = (mid, hi) if m["soc_final"] < m["soc_initial"] else (lo, mid)
-    m, pct = run(constant(hi))
-    return name, hi, m["soc_final"] - m["soc_initial"], pct, run(load_ecms_config(vehicle=vehicle_name))[1]
+        lo, hi = (mid, hi) if gain(metrics(mid)) < 0 else (lo, mid)
+    s0, m = min(((s, metrics(s)) for s in (lo, hi)), key=lambda sm: abs(gain(sm[1])))
+    return name, s0, gain(m), score(m), shipped, ""
 
 
-def hindsight(vehicle: str, cycles: list[str], workers: int) -> None:
+def hindsight(vehicle: str, cycles: list[str], workers: int, band: float, bounds: tuple[float, float]) -> None:
     with ProcessPoolExecutor(workers) as pool:
-        rows = list(pool.map(_hindsight, [(vehicle, c) for c in cycles]))
+        rows = list(pool.map(_hindsight, [(vehicle, c, *bounds) for c in cycles]))
     print(f"{vehicle}: ECMS with the constant factor that ends each cycle charge-sustaining, found on that cycle\n")
-    print("| cycle | factor | final - initial SOC | % of DP | shipped ECMS, % of DP |")
-    print("|---|---|---|---|---|")
-    for name, s0, d_soc, pct, shipped in rows:
-        shown = "-" if pct is None else f"{pct:.2f}"
-        print(f"| {name} | {s0:.3f} | {d_soc:+.4f} | {shown} | {shipped:.2f} |")
+    print("| cycle | factor | final - initial SOC | % of DP | shipped ECMS, % of DP | note |")
+    print("|---|---|---|---|---|---|")
+
+    def shown(x, spec):
+        return "-" if x is None else format(x, spec)
+
+    for name, s0, d_soc, pct, shipped, note in rows:
+        if d_soc is not None and abs(d_soc) > band:
+            note = f"ends beyond the {band:g} band: the final SOC jumps with the factor"
+        print(f"| {name} | {shown(s0, '.3f')} | {shown(d_soc, '+.4f')} | {shown(pct, '.2f')} | {shown(shipped, '.2f')} "
+              f"| {note} |")
 
 
 def main():
@@ -139,11 +153,13 @@ def main():
     parser.add_argument("--hindsight", action="store_true",
                         help="instead of the search: per cycle, the constant factor that ends it charge-sustaining, "
                              "found on the cycle itself, and its % of the DP against the shipped ECMS's")
+    parser.add_argument("--hindsight-bounds", default="1.5,4.5",
+                        help="the factors the bisection starts between: one that drains, one that charges")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
     args = parser.parse_args()
     cycles = _cycles(args.cycles)
     if args.hindsight:
-        hindsight(args.vehicle, cycles, args.workers)
+        hindsight(args.vehicle, cycles, args.workers, args.soc_band, tuple(_floats(args.hindsight_bounds)))
         return
     grid = [dict(zip(KEYS, values)) for values in itertools.product(
         _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),

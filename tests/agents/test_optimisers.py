@@ -211,6 +211,10 @@ def test_the_dp_plans_the_warm_up():
     assert held.size > 30
     for k in held:
         assert points[reach[k, 0]] <= with_state.replay.engine_temp_c[k] <= points[reach[k, 1] + 1]
+    # the ordinary recursion skips the phase, whose own table stands in there
+    k_warm = st.warm_steps
+    assert 0 < k_warm <= st.n and np.isnan(with_state.cost_to_go[:k_warm]).all()
+    assert np.isfinite(with_state.cost_to_go[k_warm:]).any(axis=(1, 2)).all()
 
 
 @pytest.mark.parametrize("vehicle", ["escape_hybrid_2005", "prius_2010"])
@@ -278,6 +282,7 @@ def test_dp_stages_price_the_battery_at_its_replayed_temperature():
     (off40,), (f40,), _ = m.battery_temperature_terms([40.0])
     ocv0, r_dis, r_chg = (float(x) for x in m.battery_tables(0.6))
     ocv = ocv0 + off40
+    assert (st.battery_power_w[k, ok] > 0).any() and (st.battery_power_w[k, ok] < 0).any()  # both ways checked
     for u in np.flatnonzero(ok):
         p = st.battery_power_w[k, u]
         r = (r_dis if p > 0 else r_chg) * f40

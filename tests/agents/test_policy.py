@@ -165,3 +165,12 @@ def test_export_policy_takes_the_vehicle_and_control_step_its_run_recorded(tmp_p
     assert law["soc_gain"] == 30.0
     assert law["equivalence_factor"] == SHIPPED_LAWS["prius_2010"].equivalence_factor != \
         SHIPPED_LAWS["escape_hybrid_2005"].equivalence_factor
+    # a run that names no vehicle trained on the default one, and says so as its own policies do
+    (run / "config.yaml").write_text(json.dumps({"env_kwargs": {"action_mode": "equivalence_residual"}}))
+    assert main(["export-policy", str(run), "--trust-policy", "--out", str(out)]) == 0
+    assert json.loads((out / POLICY_FILE).read_text())["vehicle"] == "escape_hybrid_2005"
+    # a residual run whose vehicle nothing names (a vehicle file): its law needs --vehicle
+    (run / "config.yaml").write_text(json.dumps({"env_kwargs": {"action_mode": "equivalence_residual",
+                                                                "vehicle": str(tmp_path / "my_car.yaml")}}))
+    assert main(["export-policy", str(run), "--trust-policy", "--out", str(out)]) == 2
+    assert "give --vehicle" in capsys.readouterr().err
