@@ -145,7 +145,7 @@ def _job(args) -> list[dict]:
     rows = []
     for spec, members in groups.items():
         member_rows = [_row(vehicle, cycle, name, runs[name],
-                            runs[name]["fuel_kg"] if name == "dp" else _dp_fuel_to(vehicle, cycle, base, runs[name]))
+                            runs[name]["fuel_kg"] if name == "dp" else dp_fuel_for_run(vehicle, cycle, base, runs[name]))
                        for name in members]
         rows.append(_aggregate(spec, member_rows))
     for row in rows:
@@ -190,7 +190,7 @@ def dp_fuel_to(solutions: list[DPSolution], target: float) -> float | None:
     return min(reached) if reached else None
 
 
-def _dp_fuel_to(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
+def dp_fuel_for_run(vehicle, cycle, base: DPSolution, m: dict) -> float | None:
     """The DP's fuel [kg] from the run's initial to its final SOC (None: beyond the DP's reach)."""
     return dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"])
 

@@ -39,7 +39,7 @@ from hev_env.schema import non_negative, number, positive
 from hev_env.simulation import DriveSession
 
 from .config import Configured, load_agent_config
-from .dp_kernel import backward_kernel, backward_warm_kernel
+from .dp_kernel import backward_kernel, backward_warm_kernel, uniform_point
 from .dp_stages import OFF, ReplayLog, StageModel, engine_state
 
 
@@ -155,10 +155,8 @@ class DPSolution:
         soc_grid, k_next = self.stages.soc_grid, min(k + 1, self.stages.n)
         if self.warm_cost_to_go is not None and k_next <= self.stages.warm_steps:
             warm = self.warm_cost_to_go[k_next].min(axis=1)  # (S, NT)
-            if held:
-                grid_c = self.stages.warm_temp_grid_c
-                j = int(np.clip(np.searchsorted(grid_c, engine_temp_c, side="right") - 1, 0, grid_c.size - 2))
-                w = float(np.clip((engine_temp_c - grid_c[j]) / (grid_c[j + 1] - grid_c[j]), 0.0, 1.0))
+            if held:  # between the temperature points as the recursion interpolates
+                j, w = uniform_point(self.stages.warm_temp_grid_c, float(engine_temp_c))
                 after = warm[:, j] * (1.0 - w) + warm[:, j + 1] * w
             else:
                 after = warm[:, -1]

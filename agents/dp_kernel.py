@@ -100,6 +100,21 @@ def _on_grid(t, values, soc):
 
 
 @jit
+def uniform_point(grid, x):
+    """:func:`_uniform_point`, callable from Python (the policy reads the same interpolation)."""
+    return _uniform_point(grid, x)
+
+
+@jit
+def soc_cap(t, k, soc):
+    """The highest SOC a stage from ``soc`` at step ``k`` may reach: where the plant's
+    protection stops charge (the grid's full SOC), or ``soc`` itself once the pack takes no
+    charge at all (at or above the full SOC, or too hot to charge)."""
+    lim_c = _on_grid(t, t.charge_limit_w, soc) * t.limit_factor[k]
+    return max(soc, t.full_soc) if lim_c > 0.0 else soc
+
+
+@jit
 def soc_after(t, k, soc, next_out, within_out):
     """Each control's SOC after step ``k`` from ``soc``, from each engine state, corrections
     included (``next_out`` (3, U)), and whether its battery power is within the discharge limit
@@ -114,7 +129,7 @@ def soc_after(t, k, soc, next_out, within_out):
     r_dis, r_chg = _on_grid(t, t.r_discharge_ohm, soc) * f_r, _on_grid(t, t.r_charge_ohm, soc) * f_r
     lim_d, lim_c = _on_grid(t, t.discharge_limit_w, soc) * f_lim, _on_grid(t, t.charge_limit_w, soc) * f_lim
     per_coulomb = t.dt_s / (3600.0 * t.capacity_ah)
-    cap = max(soc, t.full_soc) if lim_c > 0.0 else soc  # (a pack too hot to charge takes none anywhere)
+    cap = soc_cap(t, k, soc)
     for u in range(t.state_after.size):
         after = t.state_after[u]
         pb = max(t.battery_power_w[k, u], -lim_c)

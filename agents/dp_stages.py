@@ -42,7 +42,7 @@ from hev_env.control.warm_up import warm_up_duration_s, warm_up_temperatures_c
 from hev_env.errors import ConfigError
 from hev_env.units import KELVIN
 
-from .dp_kernel import Tables, WarmTables, stage_totals, warm_reach, warm_stage_totals
+from .dp_kernel import Tables, WarmTables, soc_cap, stage_totals, warm_reach, warm_stage_totals
 
 OFF, SPLIT, PARALLEL = 0, 1, 2  # engine states: stopped, running in power-split mode, in parallel mode
 # transition class = 3 * state before + state after: each has its own transient (a start's crank,
@@ -224,11 +224,6 @@ class StageModel:
             warm_reach(self.tables(), self._warm_tables, self.thermal, self._warm["reach"])
         return self._warm_tables
 
-    def _soc_cap(self, k: int, soc: float) -> float:
-        """The highest SOC a stage from ``soc`` at step ``k`` may reach (``dp_kernel.soc_after``)."""
-        charge_limit_w = np.interp(soc, self.soc_grid, self.charge_limit_w) * self._battery_terms[2][k]
-        return max(soc, self.full_soc) if charge_limit_w > 0.0 else soc
-
     @property
     def full_soc(self) -> float:
         """The grid's lowest SOC at which the battery takes no charge (inf: none)."""
@@ -267,7 +262,7 @@ class StageModel:
             model_dsoc = nxt[e, u] - self.soc_corr[k, c] - log.soc[k]
             w = DAMPING if self.measured[k, c] else 1.0
             self.fuel_corr_kg[k, c] += w * (log.fuel_kg[k] - model_fuel - self.fuel_corr_kg[k, c])
-            if nxt[e, u] < self._soc_cap(k, log.soc[k]):  # (where the model's change is capped: unknown)
+            if nxt[e, u] < soc_cap(self.tables(), k, float(log.soc[k])):  # (where capped, the model's change is unknown)
                 self.soc_corr[k, c] += w * ((log.soc[k + 1] - log.soc[k]) - model_dsoc - self.soc_corr[k, c])
             self.measured[k, c] = True
         for c in range(len(CLASS_NAMES)):  # where a class was not played yet: its mean where it was ...

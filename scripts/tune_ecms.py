@@ -86,7 +86,7 @@ def _hindsight(job) -> tuple:
     itself until the run ends charge-sustaining: the best a causal ECMS could do if it knew the
     cycle's factor in advance. (cycle, factor, final - initial SOC, % of DP, the shipped law's
     % of DP, a note); a % of DP is None where the DP reaches no figure."""
-    from hev_agents.benchmark import dp_fuel_to, dp_solutions, pct_of_dp
+    from hev_agents.benchmark import dp_fuel_for_run, pct_of_dp
     from hev_agents.dp import solve
     from hev_env.errors import ConfigError
 
@@ -103,7 +103,7 @@ def _hindsight(job) -> tuple:
         return hev_env.simulate(vehicle, cycle, ECMS(config)).metrics
 
     def score(m):
-        return pct_of_dp(dp_fuel_to(dp_solutions(vehicle, cycle, base, m["soc_final"]), m["soc_final"]), m)
+        return pct_of_dp(dp_fuel_for_run(vehicle, cycle, base, m), m)
 
     def gain(m):
         return m["soc_final"] - m["soc_initial"]
