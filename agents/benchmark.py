@@ -168,16 +168,18 @@ def dp_solutions(vehicle, cycle, base: DPSolution, target: float) -> list[DPSolu
     """The DP solved to ``target`` from the same SOC, control step and temperatures as ``base``
     (the charge-sustaining solve): from ``base``'s corrections and, for a target more than
     ``FAR_FROM_INITIAL_SOC`` from the initial SOC, from none as well, through all of the
-    configuration's iterations (the corrections were measured on the charge-sustaining path, and
-    a path that charges or drains far from it can price the other way; each iteration is one more
-    replay in the plant to choose the best from: ``scripts/dp_report.py --parts far``)."""
+    configuration's iterations on a SOC grid twice as fine (the corrections were measured on the
+    charge-sustaining path, and a path that charges or drains far from it can price the other way;
+    each iteration is one more replay in the plant to choose the best from: ``scripts/dp_report.py
+    --parts far``; on a short cold cycle drained by 0.09, halving the SOC step found 2.6 % less
+    fuel: docs/model.md §14.1)."""
     if abs(target - base.replay.soc[-1]) <= 1e-4:
         return [base]
     dt, engine_c, ambient_c = base.run
     solutions = [solve(vehicle, cycle, dt, base.soc_initial, soc_final=target, start_from=base)]
     if abs(target - base.soc_initial) > FAR_FROM_INITIAL_SOC:
         grid = load_dp_config()
-        every = dataclasses.replace(grid, min_iterations=grid.max_iterations)
+        every = dataclasses.replace(grid, min_iterations=grid.max_iterations, soc_step=grid.soc_step / 2)
         solutions.append(solve(vehicle, cycle, dt, base.soc_initial, every, soc_final=target, engine_temp_c=engine_c,
                                ambient_temp_c=ambient_c))
     return solutions

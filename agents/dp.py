@@ -62,6 +62,8 @@ class DPConfig:
     fuel_tolerance: float = number(0.0, 0.1, default=0.003)
     soc_tolerance: float = number(0.0, 0.1, default=0.003)
     warm_up_temp_step_k: float = number(0.0, 50.0, default=3.0)
+    smoothing_g: float = non_negative(0.01)
+    smoothing_iterations: int = number(0, 10, integer=True, default=3)
 
     def check_consistency(self):
         if not self.soc_min + 2 * self.soc_step <= self.soc_max:
@@ -85,6 +87,7 @@ class Iteration:
     replay_soc_final: float
     solve_time_s: float
     replay_time_s: float
+    smoothing_kg: float = 0.0  # the policy's near-tie band (DPSolution.smoothing_kg)
 
     @property
     def fuel_gap(self) -> float:
@@ -108,6 +111,7 @@ class DPSolution:
     run: tuple = ()  # (control step [s], engine and ambient temperature [deg C]) the replays ran with
     learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn
     warm_cost_to_go: np.ndarray | None = None  # (warm-up steps + 1, SOC grid, engine state, temperature point) [kg]
+    smoothing_kg: float = 0.0  # near-ties within this of the best go to the power of the step before (DPConfig.smoothing_g)
 
     @property
     def chosen(self) -> Iteration:
@@ -139,10 +143,12 @@ class DPSolution:
         return fuel_priced_to(self.replay.total_fuel_kg, self.replay.soc[-1], target_soc,
                               self.marginal_fuel_kg_per_soc())
 
-    def choose(self, k: int, soc: float, state: int, engine_temp_c: float = np.nan, held: bool = False) -> int:
+    def choose(self, k: int, soc: float, state: int, engine_temp_c: float = np.nan, held: bool = False,
+               previous: int = -1) -> int:
         """The policy: the control of least stage cost plus cost-to-go at (``soc``, engine
-        ``state``; in the warm-up phase, the engine at ``engine_temp_c``, ``held`` on or not)."""
-        return choose(self, k, soc, state, engine_temp_c, held)[0]
+        ``state``; in the warm-up phase, the engine at ``engine_temp_c``, ``held`` on or not),
+        near-ties going to the control nearest ``previous``, the step before's (-1: none)."""
+        return choose(self, k, soc, state, engine_temp_c, held, previous)[0]
 
     def equivalence_factor(self, k: int, soc: float, half_width: float = 0.01, engine_temp_c: float = np.nan,
                            held: bool = False) -> float:
@@ -205,11 +211,17 @@ def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> tuple[n
 
 
 def choose(solution: DPSolution, k: int, soc: float, state: int, engine_temp_c: float = np.nan,
-           held: bool = False) -> tuple[int, float, float, float]:
+           held: bool = False, previous: int = -1) -> tuple[int, float, float, float]:
     """The policy at step ``k``: (control, its fuel [kg], the next SOC, the next engine
     temperature [deg C] in the warm-up phase while held, else NaN) of least fuel plus cost-to-go;
     off the grid's reach, the least fuel that meets the limits, and with none, the most the engine
-    gives in power-split mode."""
+    gives in power-split mode.
+
+    With ``solution.smoothing_kg`` > 0 and the step before's control ``previous``, the controls
+    within that much of the least total tie, and the tie goes to the one in the same mode whose
+    engine power is nearest the previous one's: the quasi-static stages cannot see what a jump
+    of the engine's power costs in the plant (the engine's speed swings with it), so a plan free
+    to alternate between nearly equal powers does, and loses in the replay."""
     stages, e = solution.stages, int(state)
     temp_next = np.nan
     if solution.warm_cost_to_go is not None and k < stages.warm_steps:
@@ -219,6 +231,8 @@ def choose(solution: DPSolution, k: int, soc: float, state: int, engine_temp_c: 
         temps = None
     if np.isfinite(total[e]).any():
         u = int(np.argmin(total[e]))
+        if solution.smoothing_kg > 0.0 and previous >= 0:
+            u = _nearest_tie(stages.candidates, total[e], u, previous, solution.smoothing_kg)
     elif ok.any():
         u = int(np.argmin(np.where(ok, fuel[e], np.inf)))
     else:
@@ -227,6 +241,16 @@ def choose(solution: DPSolution, k: int, soc: float, state: int, engine_temp_c: 
     if temps is not None and held:
         temp_next = float(temps[e, u])
     return u, float(fuel[e, u]), float(nxt[e, u]), temp_next
+
+
+def _nearest_tie(candidates, total: np.ndarray, best: int, previous: int, band_kg: float) -> int:
+    """Of the controls within ``band_kg`` of ``total[best]``, the one in ``previous``'s mode whose
+    engine power is nearest its power (``best`` if none is in that mode)."""
+    tie = (total <= total[best] + band_kg) & (candidates.parallel == candidates.parallel[previous])
+    if not tie.any():
+        return best
+    distance = np.where(tie, np.abs(candidates.power_w - candidates.power_w[previous]), np.inf)
+    return int(np.argmin(distance))
 
 
 def plan(solution: DPSolution, soc_initial: float) -> ReplayLog:
@@ -241,7 +265,8 @@ def plan(solution: DPSolution, soc_initial: float) -> ReplayLog:
     for k in range(n):
         if k < stages.warm_steps:
             temp[k], held[k] = (t_now, holding) if holding else (max(temp[k], grid_c[-1]), False)
-        control[k], fuel[k], soc[k + 1], t_next = choose(solution, k, soc[k], now, t_now, holding)
+        control[k], fuel[k], soc[k + 1], t_next = choose(solution, k, soc[k], now, t_now, holding,
+                                                         control[k - 1] if k else -1)
         if holding:
             t_now = t_next
             holding = t_now < grid_c[-1]
@@ -255,11 +280,11 @@ def replay(solution: DPSolution, session: DriveSession) -> ReplayLog:
     stages, n = solution.stages, solution.stages.n
     control, state, soc, fuel = np.empty(n, int), np.empty(n, int), np.empty(n + 1), np.empty(n)
     temp, warm_up, battery_c = np.empty(n), np.empty(n, bool), np.empty(n)
-    last_parallel = False
+    last_parallel, u = False, -1
     for k in range(n):
         s = session.inputs()
         state[k] = engine_state(s.engine_on, last_parallel)
-        u = solution.choose(k, s.soc, state[k], s.engine_temp_c, s.warm_up)
+        u = solution.choose(k, s.soc, state[k], s.engine_temp_c, s.warm_up, u)
         record = session.step(*stages.candidates.command(u))
         last_parallel = bool(stages.candidates.parallel[u])
         control[k], soc[k], fuel[k], temp[k], warm_up[k] = u, s.soc, record.fuel_kg, s.engine_temp_c, s.warm_up
@@ -279,7 +304,8 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
     agree (``DPConfig``: at least ``min_iterations``, at most ``max_iterations`` solves); without
     it, the quasi-static model's plan as it is. ``start_from`` (a solution on the same cycle and
     control step, e.g. to another final SOC) starts from every correction its replays measured,
-    and from its temperatures (``engine_temp_c``, if given, must be its own). ``plan_engine_warm`` prices every stage with a warm
+    from its temperatures (``engine_temp_c``, if given, must be its own) and with its policy's
+    smoothing (``DPSolution.smoothing_kg``) throughout, without a smoothing phase of its own. ``plan_engine_warm`` prices every stage with a warm
     engine and leaves the warm-up's temperature out of the state (a study of what the engine's
     temperature is worth: ``scripts/dp_report.py``).
 
@@ -306,39 +332,58 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
                             engine_temp_c, ambient_temp_c, grid.start_cost_g * 1e-3, plan_engine_warm,
                             grid.warm_up_temp_step_k)
     target = soc_initial if soc_final is None else float(soc_final)
-    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c))
+    solution = DPSolution(stages, None, soc_initial, None, None, [], run=(control_dt_s, engine_temp_c, ambient_temp_c),
+                          smoothing_kg=0.0 if start_from is None else start_from.smoothing_kg)
 
     def new_session():
         return DriveSession(vehicle, cycle, control_dt_s=control_dt_s, soc_initial=soc_initial,
                             ambient_temp_c=ambient_temp_c, engine_temp_c=engine_temp_c)
 
-    best = None  # (score, stages, cost-to-go, plan, replay, iteration) of the best replay so far
-    for i in range(grid.max_iterations if iterate else 1):
+    best = None  # (score, stages, cost-to-go, warm cost-to-go, plan, replay, iteration, smoothing) of the best replay
+
+    def iteration(resolve: bool) -> Iteration:
+        """With ``resolve``, learn the latest replay (if any) and solve again; then plan, replay
+        and keep the policy if it is the best so far."""
+        nonlocal latest, best
         start = time.perf_counter()
-        if latest is not None:
-            stages.learn(latest)
-        solution.cost_to_go, solution.warm_cost_to_go = backward(stages, target, grid.final_soc_penalty_kg)
+        if resolve:
+            if latest is not None:
+                stages.learn(latest)
+            solution.cost_to_go, solution.warm_cost_to_go = backward(stages, target, grid.final_soc_penalty_kg)
         solution.plan = plan(solution, soc_initial)
         solve_s = time.perf_counter() - start
         if not iterate:
-            solution.iterations.append(Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], np.nan, np.nan,
-                                                 solve_s, 0.0))
-            break
+            it = Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], np.nan, np.nan, solve_s, 0.0)
+            solution.iterations.append(it)
+            return it
         start = time.perf_counter()
         solution.replay = latest = replay(solution, new_session())
         it = Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], latest.total_fuel_kg, latest.soc[-1],
-                       solve_s, time.perf_counter() - start)
+                       solve_s, time.perf_counter() - start, solution.smoothing_kg)
         solution.iterations.append(it)
         score = _score(solution, it, target)
         if best is None or score < best[0]:
-            best = (score, stages.copy(), solution.cost_to_go, solution.warm_cost_to_go, solution.plan, latest, i)
-        if i + 1 >= grid.min_iterations and abs(it.fuel_gap) <= grid.fuel_tolerance \
-                and abs(it.soc_gap) <= grid.soc_tolerance:
+            best = (score, stages.copy(), solution.cost_to_go, solution.warm_cost_to_go, solution.plan, latest,
+                    len(solution.iterations) - 1, solution.smoothing_kg)
+        return it
+
+    for i in range(grid.max_iterations if iterate else 1):
+        it = iteration(resolve=True)
+        if not iterate or (i + 1 >= grid.min_iterations and abs(it.fuel_gap) <= grid.fuel_tolerance
+                           and abs(it.soc_gap) <= grid.soc_tolerance):
             break
+    if iterate and start_from is None and grid.smoothing_g > 0.0 and grid.smoothing_iterations:
+        # the same stages, the policy smoothed (choose: near-ties to the power of the step before),
+        # from the best plain policy: first as solved, then learning the smoothed replays
+        _, stages, solution.cost_to_go, solution.warm_cost_to_go = best[:4]
+        solution.stages = stages = stages.copy()
+        solution.smoothing_kg = grid.smoothing_g * 1e-3
+        for j in range(grid.smoothing_iterations):
+            iteration(resolve=j > 0)
     solution.learning = (stages, latest)
     if best is not None:
         (_, solution.stages, solution.cost_to_go, solution.warm_cost_to_go, solution.plan, solution.replay,
-         solution.chosen_index) = best
+         solution.chosen_index, solution.smoothing_kg) = best
     return solution
 
 
@@ -380,7 +425,7 @@ class DynamicProgramming(Configured, SupervisoryController):
         self._pending = (vehicle, cycle, control_dt_s)
         self.solution = None
         self.k = 0
-        self._last_parallel = False
+        self._last_parallel, self._last_u = False, -1
 
     def solved(self, s: SupervisoryInput) -> DPSolution:
         """The solution for the cycle it was reset on, solved from ``s`` (the run's first input)
@@ -396,6 +441,7 @@ class DynamicProgramming(Configured, SupervisoryController):
         sol = self.solved(s)
         k = min(self.k, sol.stages.n - 1)
         self.k += 1
-        u = sol.choose(k, s.soc, engine_state(s.engine_on, self._last_parallel), s.engine_temp_c, s.warm_up)
-        self._last_parallel = bool(sol.stages.candidates.parallel[u])
+        u = sol.choose(k, s.soc, engine_state(s.engine_on, self._last_parallel), s.engine_temp_c, s.warm_up,
+                       self._last_u)
+        self._last_parallel, self._last_u = bool(sol.stages.candidates.parallel[u]), u
         return sol.stages.candidates.command(u)

@@ -13,7 +13,10 @@ soc_target: 0.60
 regen_reserve: 0.6           # EST lower the SOC target at speed by this share of the kinetic energy (braking returns 0.3-0.6 of it)
 warm_up_feedback: 0.0        # share of the SOC feedback acting while a cold engine is held on (0: none; store what it must make)
 warm_up_release_s: 150.0     # EST [s] time constant over which the SOC stored above the target in the warm-up is spent (0: at once)
-power_levels: 24             # engine power candidates between the minimum and the engine's peak (the DP: 48)
+power_levels: 96             # engine power candidates between the minimum and the engine's peak (the DP: 48; the
+                             # environment's chooser designs: 24). From 24, 96 saves 0.14-0.30 % of fuel on the Escape's
+                             # standard cycles and up to 0.39 % on the Prius's, at the same settings, which the
+                             # search at 96 still ranks first within the band (scripts/tune_ecms.py --power-levels 24,96)
 candidate_min_power_w: 4000  # smallest engine power candidate (as the DP's)
 start_penalty_g: 0.1         # EST start once engine-on's accumulated cost advantage reaches this fuel equivalent
 stop_penalty_g: 0.2          # EST stop once engine-off's accumulated advantage reaches this (braking: stop at once)

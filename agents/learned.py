@@ -98,12 +98,16 @@ class LearnedController(SupervisoryController):
 
     def _design(self, env_kwargs: dict, source) -> None:
         """The action design a policy was trained with, from its environment arguments."""
+        from hev_env.control.supervisory import CANDIDATE_POWER_LEVELS
         from hev_env.envs.actions import CHOOSER_MODES
 
         self._min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
         self._mode = str(env_kwargs.get("action_mode", "engine_power"))
         self._law = env_kwargs.get("equivalence_law")  # equivalence_residual's base (training records it)
         self._lag_s = env_kwargs.get("factor_time_constant_s", 0.0)
+        # a chooser design's candidate set (a policy that records none trained on the default, 24)
+        self._levels = env_kwargs.get("power_levels", CANDIDATE_POWER_LEVELS) if self._mode in CHOOSER_MODES \
+            else CANDIDATE_POWER_LEVELS
         if self._lag_s and self._mode not in CHOOSER_MODES:
             raise ConfigError(f"{source}: factor_time_constant_s is recorded with action_mode {self._mode!r}, "
                               "which does not take it")
@@ -112,11 +116,15 @@ class LearnedController(SupervisoryController):
     def design_kwargs(self) -> dict:
         """The environment arguments of the policy's action design (what ``hev export-policy``
         records), the residual design's law whole."""
+        from hev_env.envs.actions import CHOOSER_MODES
+
         out = {"action_mode": self._mode, "action_min_power_w": self._min_power_w}
         if self._law is not None:
             out["equivalence_law"] = self._law
         if self._lag_s:
             out["factor_time_constant_s"] = self._lag_s
+        if self._mode in CHOOSER_MODES:
+            out["power_levels"] = self._levels
         return out
 
     def reset(self, vehicle, cycle, control_dt_s: float) -> None:
@@ -134,7 +142,10 @@ class LearnedController(SupervisoryController):
         gym_space = (spaces.Discrete(space["n"]) if space["type"] == "discrete"
                      else spaces.Box(np.float32(space["low"]), np.float32(space["high"])))
         self._cycle = cycle
-        self._actions = _action_map(vehicle, gym_space, self._min_power_w, self._mode)
+        try:
+            self._actions = _action_map(vehicle, gym_space, self._min_power_w, self._mode, self._levels)
+        except ConfigError as exc:
+            raise ConfigError(f"{self.policy.source}: {exc}") from None
         self._chooser = None
         if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
             from hev_env.control.equivalence_law import shipped_law
@@ -165,12 +176,14 @@ class LearnedController(SupervisoryController):
         return SupervisoryCommand(*self._actions.command(action, s.demand_power_w))
 
 
-def _action_map(vehicle, space, min_power_w: float, mode: str = "engine_power"):
+def _action_map(vehicle, space, min_power_w: float, mode: str = "engine_power", power_levels: int | None = None):
     from hev_env.control.operating_line import operating_line
+    from hev_env.control.supervisory import CANDIDATE_POWER_LEVELS
     from hev_env.envs.actions import ActionMap
 
     return ActionMap.for_space(space, operating_line(vehicle.engine).max_power_w,
-                               vehicle.generator_brake.capacity_nm > 0, min_power_w, mode)
+                               vehicle.generator_brake.capacity_nm > 0, min_power_w, mode,
+                               CANDIDATE_POWER_LEVELS if power_levels is None else power_levels)
 
 
 class TrustedSB3Controller(LearnedController):

@@ -6,7 +6,7 @@ ranked by SOC-corrected fuel among the settings that end every training cycle wi
     python scripts/tune_ecms.py [--vehicle escape_hybrid_2005] [--cycles synthetic:100..109,urban:100..109]
         [--equivalence-factor 2.65,2.8,2.95] [--soc-gain 20,28] [--soc-integral-gain 0.003,0.03,0.1]
         [--regen-reserve 0.5,0.6,0.7] [--warm-up-feedback 0] [--warm-up-release 150,200]
-        [--start-penalty 0.1] [--stop-penalty 0.2] [--per-cycle]
+        [--start-penalty 0.1] [--stop-penalty 0.2] [--power-levels 96] [--per-cycle]
     python scripts/tune_ecms.py --hindsight --cycles ftp75,udds,hwfet,wltc,nedc [--vehicle prius_2010]
 
 The training cycles are random ones (``synthetic:SEED``, mostly highway, and ``urban:SEED``, city
@@ -35,6 +35,11 @@ longer end a cycle beyond the band). The start/stop penalties at the Escape's se
 (``--start-penalty 0.1,0.3,0.6 --stop-penalty 0.2,0.5,1 --warm-up-release 150``) change the fuel
 by at most 0.11 % among the settings within the band, and the shipped 0.1 g and 0.2 g rank first
 (0.1 g and 0.5 g: 23 starts a cycle against 30, for 0.02 % more fuel).
+
+All of these ran on 24 power levels (``--power-levels 24`` repeats them). ECMS now takes 96:
+``--equivalence-factor 2.85,2.95,3.05 --soc-gain 20,28 --soc-integral-gain 0.003 --regen-reserve 0.6
+--warm-up-release 150 --power-levels 24,96`` (the Prius: ``--equivalence-factor 2.65,2.75,2.85``,
+``--warm-up-release 200``) still ranks the shipped settings first within the band, at 96.
 """
 
 from __future__ import annotations
@@ -51,7 +56,7 @@ import hev_env
 from hev_agents.ecms import ECMS, load_ecms_config
 
 KEYS = ("equivalence_factor", "soc_gain", "soc_integral_gain", "regen_reserve", "warm_up_feedback",
-        "warm_up_release_s", "start_penalty_g", "stop_penalty_g")
+        "warm_up_release_s", "start_penalty_g", "stop_penalty_g", "power_levels")
 
 
 def _cycles(text: str) -> list[str]:
@@ -147,6 +152,7 @@ def main():
     parser.add_argument("--warm-up-release", default="150,200", help="warm_up_release_s values [s]")
     parser.add_argument("--start-penalty", default="0.1", help="start_penalty_g values [g]")
     parser.add_argument("--stop-penalty", default="0.2", help="stop_penalty_g values [g]")
+    parser.add_argument("--power-levels", default="96", help="power_levels values (engine power candidates)")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--per-cycle", action="store_true",
                         help="also print each setting's SOC-corrected fuel and final - initial SOC per cycle")
@@ -164,7 +170,8 @@ def main():
     grid = [dict(zip(KEYS, values)) for values in itertools.product(
         _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),
         _floats(args.regen_reserve), _floats(args.warm_up_feedback),
-        _floats(args.warm_up_release), _floats(args.start_penalty), _floats(args.stop_penalty))]
+        _floats(args.warm_up_release), _floats(args.start_penalty), _floats(args.stop_penalty),
+        [int(x) for x in args.power_levels.split(",")])]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_run, [(args.vehicle, cycles, g) for g in grid]))
     fuel = np.array([[r[0] for r in out] for _, out in results])

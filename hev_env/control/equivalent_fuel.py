@@ -25,11 +25,12 @@ import numpy as np
 
 from ..units import KELVIN
 from .quasi_static import QuasiStaticModel
-from .supervisory import CandidateSet, SupervisoryCommand, SupervisoryInput
+from .supervisory import (CANDIDATE_MIN_POWER_W, CANDIDATE_POWER_LEVELS, CandidateSet, SupervisoryCommand,
+                          SupervisoryInput)
 
-# ECMS's shipped settings (its ecms.yaml), the defaults of the environment's design
-POWER_LEVELS = 24
-CANDIDATE_MIN_POWER_W = 4000.0
+# The defaults of the environment's chooser designs. ECMS's ecms.yaml shares the penalties and the
+# least power but takes 96 power levels: the 24 here are what every shipped policy trained with.
+POWER_LEVELS = CANDIDATE_POWER_LEVELS
 START_PENALTY_G = 0.1  # EST (tuned with ECMS, scripts/tune_ecms.py)
 STOP_PENALTY_G = 0.2  # EST
 

@@ -58,6 +58,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..control import CandidateSet, SupervisoryCommand
+from ..control.supervisory import CANDIDATE_POWER_LEVELS as POWER_LEVELS
 from ..errors import ConfigError
 
 
@@ -72,8 +73,8 @@ RESIDUAL_RANGE = 0.5  # equivalence_residual: the change of ECMS's factor at a0 
 
 
 class ActionMap:
-    def __init__(self, max_power_w: float, has_gen_brake: bool, continuous: bool = True, power_levels: int = 24,
-                 min_power_w: float = 0.0, mode: str = "engine_power"):
+    def __init__(self, max_power_w: float, has_gen_brake: bool, continuous: bool = True,
+                 power_levels: int = POWER_LEVELS, min_power_w: float = 0.0, mode: str = "engine_power"):
         if mode not in ACTION_MODES:
             raise ConfigError(f"action_mode = {mode!r} is not allowed: expected one of {', '.join(ACTION_MODES)}")
         if mode != "engine_power" and not continuous:
@@ -85,8 +86,10 @@ class ActionMap:
         self.mode = mode
         self.chooses = mode in CHOOSER_MODES  # the environment's EquivalentFuelChooser makes the command
         whole = isinstance(power_levels, (int, np.integer)) and not isinstance(power_levels, bool)
-        if not continuous and not (whole and 2 <= power_levels <= 200):
+        if (not continuous or self.chooses) and not (whole and 2 <= power_levels <= 200):
             raise ConfigError(f"power_levels = {power_levels!r} is not allowed: expected a whole number 2 to 200")
+        # the discrete design's actions, or the chooser designs' candidate set (unused by the Box designs)
+        self.power_levels = int(power_levels) if whole else POWER_LEVELS
         self.max_power_w, self.continuous = float(max_power_w), bool(continuous)
         self.min_power_w = float(min_power_w)
         if not 0.0 <= self.min_power_w < self.max_power_w:
@@ -101,9 +104,10 @@ class ActionMap:
 
     @classmethod
     def for_space(cls, space, max_power_w: float, has_gen_brake: bool, min_power_w: float = 0.0,
-                  mode: str = "engine_power") -> "ActionMap":
-        """The map that produced ``space`` (a trained policy's action space; ``min_power_w`` and
-        ``mode`` from the environment arguments it was trained with)."""
+                  mode: str = "engine_power", power_levels: int = POWER_LEVELS) -> "ActionMap":
+        """The map that produced ``space`` (a trained policy's action space; ``min_power_w``,
+        ``mode`` and, for a chooser design, ``power_levels`` from the environment arguments it was
+        trained with)."""
         if isinstance(space, spaces.Discrete):
             modes = 2 if has_gen_brake else 1
             levels, rest = divmod(int(space.n) - 1, modes)
@@ -112,7 +116,7 @@ class ActionMap:
                                   f"and {modes} mode(s) x power levels: was it trained on a vehicle "
                                   f"{'without' if has_gen_brake else 'with'} a generator brake?")
             return cls(max_power_w, has_gen_brake, continuous=False, power_levels=levels)
-        made = cls(max_power_w, has_gen_brake, min_power_w=min_power_w, mode=mode)
+        made = cls(max_power_w, has_gen_brake, power_levels=power_levels, min_power_w=min_power_w, mode=mode)
         if tuple(space.shape) != made.space.shape:
             raise ConfigError(f"a policy of {space.shape[0]} action numbers does not fit action_mode {mode!r} "
                               f"({made.space.shape[0]}): was it trained with another action design?")
@@ -235,7 +239,7 @@ class FactorChooser:
         from ..control.equivalent_fuel import EquivalentFuelChooser
 
         self.actions = actions
-        self.chooser = EquivalentFuelChooser(vehicle, control_dt_s)
+        self.chooser = EquivalentFuelChooser(vehicle, control_dt_s, actions.power_levels)
         self.share = float(control_dt_s) / (float(time_constant_s) + float(control_dt_s))  # of the way, per step
         self.factor = None  # the lagged factor the chooser used last
         self.law = None

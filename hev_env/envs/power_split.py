@@ -75,7 +75,7 @@ class PowerSplitHEVEnv(gym.Env):
     ``Discrete(1 + 2 * power_levels)`` (``continuous=False``; ``1 + power_levels`` on a vehicle
     without a generator brake): 0 is engine off, ``1 .. power_levels`` ask for engine powers evenly
     from 4 kW to ``P_max`` in power-split mode, the rest the same powers in parallel mode: the
-    candidate set of ECMS and the DP (``hev_env.envs.actions``).
+    kind of candidate set ECMS (96 powers) and the DP (48) choose from (``hev_env.envs.actions``).
 
     ``action_mode="torque_split"``: ``Box(-1, 1, (2,), float32)``, ``a0`` the share ``u = a0 + 1``
     (0 to 2) of the driver's wheel power demand (at the end of the last step) that the engine path
@@ -172,7 +172,9 @@ class PowerSplitHEVEnv(gym.Env):
     * ``randomize``: a mapping of the keys ``soc_initial``, ``mass_fraction``, ``grade``,
       ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
-      of ``power_levels`` engine powers per mode; ``action_min_power_w``: the least power a
+      of ``power_levels`` engine powers per mode (with the chooser designs, ``power_levels`` is
+      the candidate set the chooser picks from: 24 by default, what the shipped policies trained
+      on; the ``ecms`` controller's own takes 96); ``action_min_power_w``: the least power a
       running engine is asked for under the Box space; ``action_mode``: ``"engine_power"``,
       ``"torque_split"``, ``"equivalence_factor"``, ``"equivalence_factor_soc"`` or
       ``"equivalence_residual"`` (above).

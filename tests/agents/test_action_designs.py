@@ -11,15 +11,22 @@ import hev_env
 from hev_agents.ecms import ECMS, load_ecms_config
 from hev_agents.learned import LearnedController
 from hev_agents.policy import export_layers
+from hev_env.control.equivalent_fuel import POWER_LEVELS
 from hev_env.envs import PowerSplitHEVEnv, PowerSplitHEVVectorEnv
 from hev_env.errors import ConfigError
 
 CYCLE = "stop_and_go"
 
 
+def env_config(vehicle: str = "escape_hybrid_2005", **changes):
+    """The shipped ECMS settings of ``vehicle`` on the environment's candidate set (``power_levels``
+    24 by default, where ECMS's own file takes 96), with ``changes``."""
+    return dataclasses.replace(load_ecms_config(vehicle=vehicle), power_levels=POWER_LEVELS, **changes)
+
+
 def fixed_ecms(s: float) -> ECMS:
     """ECMS with a constant factor: no SOC feedback."""
-    return ECMS(dataclasses.replace(load_ecms_config(), equivalence_factor=s, soc_gain=0.0, soc_integral_gain=0.0))
+    return ECMS(env_config(equivalence_factor=s, soc_gain=0.0, soc_integral_gain=0.0))
 
 
 def test_a_constant_action_drives_as_ecms_with_that_constant_factor():
@@ -68,6 +75,23 @@ def test_a_trained_policy_of_this_design_drives_through_the_same_minimisation(tm
                   {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0, "env_kwargs": {"action_mode": "equivalence_factor"}})
     learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path))
     assert learned.metrics["fuel_kg"] == hev_env.simulate(cycle=CYCLE, controller=fixed_ecms(4.0)).metrics["fuel_kg"]
+    # one trained on a finer candidate set records it and drives on it
+    export_layers(tmp_path / "fine", "ppo", weights, ["identity"], "clip", env.action_space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
+                   "env_kwargs": {"action_mode": "equivalence_factor", "power_levels": 96}})
+    fine = LearnedController(tmp_path / "fine")
+    assert fine.design_kwargs["power_levels"] == 96
+    want = ECMS(dataclasses.replace(env_config(equivalence_factor=4.0, soc_gain=0.0, soc_integral_gain=0.0),
+                                    power_levels=96))
+    fuel = hev_env.simulate(cycle=CYCLE, controller=fine).metrics["fuel_kg"]
+    assert fuel == hev_env.simulate(cycle=CYCLE, controller=want).metrics["fuel_kg"] != learned.metrics["fuel_kg"]
+    export_layers(tmp_path / "bad", "ppo", weights, ["identity"], "clip", env.action_space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
+                   "env_kwargs": {"action_mode": "equivalence_factor", "power_levels": 1}})
+    with pytest.raises(ConfigError, match=r"bad: power_levels = 1 is not allowed: expected a whole number 2 to 200"):
+        hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "bad"))
+    with pytest.raises(ConfigError, match="power_levels = 2.5 is not allowed"):
+        PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_factor", power_levels=2.5)
     with pytest.raises(ConfigError, match="an action is an equivalence factor, not a command"):
         env.action_for(hev_env.control.SupervisoryCommand(1000.0, False))
 
@@ -75,9 +99,8 @@ def test_a_trained_policy_of_this_design_drives_through_the_same_minimisation(tm
 def soc_feedback_ecms(s0: float, reference: float) -> ECMS:
     """ECMS with proportional SOC feedback to a fixed reference (no integral, no lowering at speed,
     the feedback acting through the warm-up as well)."""
-    return ECMS(dataclasses.replace(load_ecms_config(), equivalence_factor=s0, soc_gain=20.0, soc_integral_gain=0.0,
-                                    soc_target=reference, regen_reserve=0.0, warm_up_feedback=1.0,
-                                    warm_up_release_s=0.0))
+    return ECMS(env_config(equivalence_factor=s0, soc_gain=20.0, soc_integral_gain=0.0, soc_target=reference,
+                           regen_reserve=0.0, warm_up_feedback=1.0, warm_up_release_s=0.0))
 
 
 def test_with_its_soc_reference_a_constant_action_is_ecms_with_those_settings():
@@ -109,8 +132,7 @@ def test_the_batch_and_a_policy_of_the_soc_reference_design_agree_with_single_en
 
 def shifted_ecms(change: float, vehicle: str = "escape_hybrid_2005") -> ECMS:
     """The shipped ECMS of ``vehicle`` with its base factor s0 moved by ``change``."""
-    shipped = load_ecms_config(vehicle=vehicle)
-    return ECMS(dataclasses.replace(shipped, equivalence_factor=shipped.equivalence_factor + change))
+    return ECMS(env_config(vehicle, equivalence_factor=load_ecms_config(vehicle=vehicle).equivalence_factor + change))
 
 
 def _drive(env, a0: float):
@@ -126,8 +148,13 @@ def _drive(env, a0: float):
 def test_a_zero_residual_is_the_shipped_ecms_of_the_vehicle(vehicle):
     env = PowerSplitHEVEnv(cycle=CYCLE, vehicle=vehicle, action_mode="equivalence_residual")
     m = _drive(env, 0.0)
-    want = hev_env.simulate(vehicle, CYCLE, ECMS()).metrics
+    want = hev_env.simulate(vehicle, CYCLE, ECMS(env_config(vehicle))).metrics
     assert (m["fuel_kg"], m["soc_final"]) == (want["fuel_kg"], want["soc_final"])  # to the last bit
+    # on ECMS's own candidate set it is the shipped ECMS itself
+    m = _drive(PowerSplitHEVEnv(cycle=CYCLE, vehicle=vehicle, action_mode="equivalence_residual",
+                                power_levels=load_ecms_config(vehicle=vehicle).power_levels), 0.0)
+    want = hev_env.simulate(vehicle, CYCLE, ECMS()).metrics
+    assert (m["fuel_kg"], m["soc_final"]) == (want["fuel_kg"], want["soc_final"])
 
 
 def test_a_residual_moves_the_laws_factor_by_half_the_action():
@@ -165,7 +192,7 @@ def test_the_batch_and_a_residual_policy_agree_with_single_envs_and_ecms(tmp_pat
     meta = {**meta, "env_kwargs": kwargs}
     export_layers(tmp_path / "b", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None, meta)
     learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "b"))
-    config = dataclasses.replace(load_ecms_config(), **{**old, "equivalence_factor": 2.65 + 0.3})
+    config = env_config(**{**old, "equivalence_factor": 2.65 + 0.3})
     want = hev_env.simulate(cycle=CYCLE, controller=ECMS(config)).metrics["fuel_kg"]
     assert learned.metrics["fuel_kg"] == pytest.approx(want, rel=1e-9)
     # one recorded before the law had its warm-up terms (six terms) keeps its feedback through the warm-up
@@ -173,8 +200,8 @@ def test_the_batch_and_a_residual_policy_agree_with_single_envs_and_ecms(tmp_pat
     export_layers(tmp_path / "d", "ppo", weights, ["identity"], "clip", vec.single_action_space, 18, None,
                   {**meta, "env_kwargs": {"action_mode": "equivalence_residual", "equivalence_law": six}})
     learned = hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "d")).metrics["fuel_kg"]
-    config = dataclasses.replace(load_ecms_config(), equivalence_factor=whole["equivalence_factor"] + 0.3,
-                                 warm_up_feedback=1.0, warm_up_release_s=0.0)
+    config = env_config(equivalence_factor=whole["equivalence_factor"] + 0.3, warm_up_feedback=1.0,
+                        warm_up_release_s=0.0)
     assert learned == pytest.approx(hev_env.simulate(cycle=CYCLE, controller=ECMS(config)).metrics["fuel_kg"], rel=1e-9)
     held = hev_env.simulate(cycle=CYCLE, controller=shifted_ecms(0.3)).metrics["fuel_kg"]
     assert learned != pytest.approx(held, rel=1e-6)  # (the cold stop-and-go is warm-up throughout)
@@ -291,7 +318,7 @@ def test_a_lagged_policy_drives_as_the_lagged_env_and_restarts_each_episode(tmp_
     first, second = _drive(env, 0.4), _drive(env, 0.4)  # the lag restarts with the episode
     assert first["fuel_kg"] == second["fuel_kg"]
     # with the lag, a0 = 0 is no longer the shipped ECMS: the lag slows its SOC feedback too
-    ecms = hev_env.simulate(cycle=CYCLE, controller=ECMS(), engine_temp_c=90.0).metrics["fuel_kg"]
+    ecms = hev_env.simulate(cycle=CYCLE, controller=ECMS(env_config()), engine_temp_c=90.0).metrics["fuel_kg"]
     assert _drive(env, 0.0)["fuel_kg"] != pytest.approx(ecms, rel=1e-6)
     weights = [(np.zeros((1, 18)), np.array([0.4]))]
     from hev_agents.policy import with_whole_law

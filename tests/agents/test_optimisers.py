@@ -228,6 +228,52 @@ def test_dp_plan_agrees_with_its_replay_in_the_plant(vehicle):
     assert sol.replay.soc[-1] == pytest.approx(0.6, abs=0.005)
 
 
+def test_near_ties_go_to_the_engine_power_of_the_step_before():
+    from hev_agents.dp import _nearest_tie
+    from hev_env.control import CandidateSet
+
+    c = CandidateSet.build(40e3, True, 4, 10e3)  # EV; split 10, 20, 30, 40 kW; parallel the same
+    total = np.array([5.0, 1.0, 1.004, 1.002, 1.0001, 9.0, 9.0, 9.0, 1.0002])  # [kg]: split 10 kW least
+    assert _nearest_tie(c, total, 1, 4, 0.005) == 4  # every split power ties: the one it ran at
+    assert _nearest_tie(c, total, 1, 3, 0.005) == 3
+    assert _nearest_tie(c, total, 1, 3, 0.0005) == 4  # 30 kW is beyond the band: the nearest tie, 40 kW
+    assert _nearest_tie(c, total, 1, 3, 0.00005) == 1  # nothing ties: the least
+    assert _nearest_tie(c, total, 1, 0, 0.005) == 1  # from EV (5 kg is far beyond): the lowest tying power
+    assert _nearest_tie(c, total, 1, 7, 0.005) == 8  # parallel before: the parallel tie
+    assert _nearest_tie(c, total, 1, 6, 0.0001) == 1  # parallel before, no parallel tie: the least
+
+
+def test_the_smoothed_replays_only_add_to_the_plain_ones():
+    """The DP's smoothing phase (DPConfig.smoothing_g) replays the best plain policy with near-ties
+    broken towards the power of the step before: its plain iterations are the same to the bit,
+    and the answer is the best confirmed replay of all (never worse than without the phase); the
+    controller drives the chosen policy, smoothing and all, as its replay did."""
+    import dataclasses
+
+    vehicle, cycle = hev_env.load_vehicle(), hev_env.load_cycle("udds")
+    plain = solve(vehicle, cycle, grid=dataclasses.replace(COARSE, smoothing_iterations=0), engine_temp_c=90.0)
+    smooth = solve(vehicle, cycle, grid=dataclasses.replace(COARSE, smoothing_iterations=2), engine_temp_c=90.0)
+    n = len(plain.iterations)
+
+    def outcome(it):
+        return it.planned_fuel_kg, it.planned_soc_final, it.replay_fuel_kg, it.replay_soc_final
+
+    assert [outcome(it) for it in smooth.iterations[:n]] == [outcome(it) for it in plain.iterations]
+    assert [it.smoothing_kg for it in smooth.iterations[n:]] == [1e-5, 1e-5]
+    assert all(it.smoothing_kg == 0.0 for it in plain.iterations)
+
+    def priced(sol):
+        it = sol.chosen
+        return it.replay_fuel_kg + sol.marginal_fuel_kg_per_soc() * (0.6 - it.replay_soc_final)
+
+    assert priced(smooth) <= priced(plain)
+    assert smooth.smoothing_kg == smooth.chosen.smoothing_kg > 0.0  # here a smoothed replay is the best
+    controller = DynamicProgramming(dataclasses.replace(COARSE, smoothing_iterations=2))
+    run = hev_env.simulate(vehicle, cycle, controller, engine_temp_c=90.0)
+    assert run.metrics["fuel_kg"] == pytest.approx(smooth.chosen.replay_fuel_kg, rel=1e-12)
+    assert run.metrics["soc_final"] == pytest.approx(smooth.chosen.replay_soc_final, abs=1e-12)
+
+
 def test_dp_iterations_correct_the_quasi_static_model():
     """Without the replays' corrections, the quasi-static plan misjudges the plant by more than
     the iterated one does (the start's energy, the transients, the battery's RC branch)."""
