@@ -88,6 +88,7 @@ class Iteration:
     solve_time_s: float
     replay_time_s: float
     smoothing_kg: float = 0.0  # the policy's near-tie band (DPSolution.smoothing_kg)
+    solved: bool = True  # a backward pass before the plan (the first smoothed round has none)
 
     @property
     def fuel_gap(self) -> float:
@@ -109,7 +110,8 @@ class DPSolution:
     iterations: list[Iteration] = field(default_factory=list)
     chosen_index: int = 0  # the iteration whose policy this is: the best replay, priced to the target
     run: tuple = ()  # (control step [s], engine and ambient temperature [deg C]) the replays ran with
-    learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn
+    learning: tuple = ()  # (stages, replay): the latest stages and the replay they have yet to learn (after a
+    # smoothing phase, that phase's: the best plain iteration's stages and what the smoothed replays taught them)
     warm_cost_to_go: np.ndarray | None = None  # (warm-up steps + 1, SOC grid, engine state, temperature point) [kg]
     smoothing_kg: float = 0.0  # near-ties within this of the best go to the power of the step before (DPConfig.smoothing_g)
 
@@ -219,7 +221,8 @@ def choose(solution: DPSolution, k: int, soc: float, state: int, engine_temp_c: 
 
     With ``solution.smoothing_kg`` > 0 and the step before's control ``previous``, the controls
     within that much of the least total tie, and the tie goes to the one in the same mode whose
-    engine power is nearest the previous one's: the quasi-static stages cannot see what a jump
+    engine power is nearest the previous one's (after engine off, a tying engine-off control
+    keeps it off): the quasi-static stages cannot see what a jump
     of the engine's power costs in the plant (the engine's speed swings with it), so a plan free
     to alternate between nearly equal powers does, and loses in the replay."""
     stages, e = solution.stages, int(state)
@@ -301,8 +304,11 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
     or warm on a cycle that starts warm).
 
     ``iterate`` replays each solve in the plant and corrects the stages until plan and replay
-    agree (``DPConfig``: at least ``min_iterations``, at most ``max_iterations`` solves); without
-    it, the quasi-static model's plan as it is. ``start_from`` (a solution on the same cycle and
+    agree (``DPConfig``: at least ``min_iterations``, at most ``max_iterations`` solves), then
+    (``smoothing_iterations`` > 0) drives the best of them again ``smoothing_iterations`` times
+    with near-ties broken towards the step before's engine power (``choose``), the first round
+    on its own stages, each later one after learning the round before; the answer is the best
+    confirmed replay of all. Without ``iterate``, the quasi-static model's plan as it is. ``start_from`` (a solution on the same cycle and
     control step, e.g. to another final SOC) starts from every correction its replays measured,
     from its temperatures (``engine_temp_c``, if given, must be its own) and with its policy's
     smoothing (``DPSolution.smoothing_kg``) throughout, without a smoothing phase of its own. ``plan_engine_warm`` prices every stage with a warm
@@ -353,13 +359,14 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
         solution.plan = plan(solution, soc_initial)
         solve_s = time.perf_counter() - start
         if not iterate:
-            it = Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], np.nan, np.nan, solve_s, 0.0)
+            it = Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], np.nan, np.nan, solve_s, 0.0,
+                           solution.smoothing_kg, resolve)
             solution.iterations.append(it)
             return it
         start = time.perf_counter()
         solution.replay = latest = replay(solution, new_session())
         it = Iteration(solution.plan.total_fuel_kg, solution.plan.soc[-1], latest.total_fuel_kg, latest.soc[-1],
-                       solve_s, time.perf_counter() - start, solution.smoothing_kg)
+                       solve_s, time.perf_counter() - start, solution.smoothing_kg, resolve)
         solution.iterations.append(it)
         score = _score(solution, it, target)
         if best is None or score < best[0]:

@@ -13,4 +13,4 @@ fuel_tolerance: 0.003         # stop iterating once plan and replay agree on the
 soc_tolerance: 0.003          # ... and on the final SOC to this
 warm_up_temp_step_k: 3.0      # while a cold engine may be held on, its temperature is a state on points this far apart at most, up to the hold's threshold (0: not a state)
 smoothing_g: 0.01             # then, from the best policy, the same stages driven with near-ties (within this [g] of the best) going to the step before's engine power ...
-smoothing_iterations: 3       # ... for this many more solves (the first as solved, then learning its replays); the best confirmed replay of all is the answer (0: none)
+smoothing_iterations: 3       # ... for this many more replays (the first on the best policy's stages, each later one after learning the one before); the best confirmed replay of all is the answer (0: none)

@@ -99,15 +99,19 @@ class LearnedController(SupervisoryController):
     def _design(self, env_kwargs: dict, source) -> None:
         """The action design a policy was trained with, from its environment arguments."""
         from hev_env.control.supervisory import CANDIDATE_POWER_LEVELS
-        from hev_env.envs.actions import CHOOSER_MODES
+        from hev_env.envs.actions import CHOOSER_MODES, check_power_levels
 
         self._min_power_w = float(env_kwargs.get("action_min_power_w", env_kwargs.get("engine_min_power_w", 0.0)))
         self._mode = str(env_kwargs.get("action_mode", "engine_power"))
         self._law = env_kwargs.get("equivalence_law")  # equivalence_residual's base (training records it)
         self._lag_s = env_kwargs.get("factor_time_constant_s", 0.0)
         # a chooser design's candidate set (a policy that records none trained on the default, 24)
-        self._levels = env_kwargs.get("power_levels", CANDIDATE_POWER_LEVELS) if self._mode in CHOOSER_MODES \
-            else CANDIDATE_POWER_LEVELS
+        self._levels = CANDIDATE_POWER_LEVELS
+        if self._mode in CHOOSER_MODES and "power_levels" in env_kwargs:
+            try:
+                self._levels = check_power_levels(env_kwargs["power_levels"])
+            except ConfigError as exc:
+                raise ConfigError(f"{source}: {exc}") from None
         if self._lag_s and self._mode not in CHOOSER_MODES:
             raise ConfigError(f"{source}: factor_time_constant_s is recorded with action_mode {self._mode!r}, "
                               "which does not take it")
@@ -142,10 +146,7 @@ class LearnedController(SupervisoryController):
         gym_space = (spaces.Discrete(space["n"]) if space["type"] == "discrete"
                      else spaces.Box(np.float32(space["low"]), np.float32(space["high"])))
         self._cycle = cycle
-        try:
-            self._actions = _action_map(vehicle, gym_space, self._min_power_w, self._mode, self._levels)
-        except ConfigError as exc:
-            raise ConfigError(f"{self.policy.source}: {exc}") from None
+        self._actions = _action_map(vehicle, gym_space, self._min_power_w, self._mode, self._levels)
         self._chooser = None
         if self._actions.chooses:  # the policy sets the factor, ECMS's minimisation the point
             from hev_env.control.equivalence_law import shipped_law

@@ -114,7 +114,7 @@ def timing(vehicle, cycles, grid, repeats: int = 3) -> None:
             walls.append(time.perf_counter() - start)
         sol = sols[-1]
         print(f"| {name} | {len(sol.iterations)} | {statistics.median(walls):.2f} "
-              f"| {statistics.median(i.solve_time_s for i in sol.iterations):.3f} "
+              f"| {statistics.median(i.solve_time_s for i in sol.iterations if i.solved):.3f} "
               f"| {statistics.median(i.replay_time_s for i in sol.iterations):.3f} |", flush=True)
 
 
@@ -172,7 +172,8 @@ def main():
     print(f"## DP report: {args.vehicle}\n\ngrid: SOC {grid.soc_min}..{grid.soc_max} step {grid.soc_step}, engine off / split / parallel; "
           f"controls EV + {grid.power_levels} engine powers x (split, parallel); start prior {grid.start_cost_g} g; "
           f"iterations {grid.min_iterations}..{grid.max_iterations} to {grid.fuel_tolerance * 100:g} % fuel "
-          f"and {grid.soc_tolerance:g} SOC")
+          f"and {grid.soc_tolerance:g} SOC, then {grid.smoothing_iterations} smoothed replays (near-ties within "
+          f"{grid.smoothing_g:g} g)")
     cycles, study = args.cycles.split(","), args.study.split(",")
     if "agreement" in parts:
         agreement(vehicle, cycles, grid)

@@ -13,7 +13,8 @@ Five designs (the environment's ``action_mode``) and, for the first, two spaces 
 
 * ``equivalence_factor``, ``Box(-1, 1, (1,))``: the agent sets ECMS's equivalence factor ``s``
   (1 at ``a0 = -1`` to 5 at ``+1``, linearly) and the operating point of least ``fuel power +
-  s * battery chemical power`` is taken over ECMS's candidate set, with its start/stop hysteresis
+  s * battery chemical power`` is taken over the chooser's candidate set (``power_levels``), with
+  ECMS's start/stop hysteresis
   (``hev_env.control.equivalent_fuel``): RL-adapted ECMS.
 * ``equivalence_factor_soc``, ``Box(-1, 1, (2,))``: the same with ECMS's SOC feedback, the agent
   setting both of its settings: ``a0`` the base factor ``s0`` (as ``a0`` above) and ``a1`` the SOC
@@ -72,6 +73,14 @@ EQUIVALENCE_SOC_GAIN = 20.0  # equivalence_factor_soc: ds / d(reference - soc), 
 RESIDUAL_RANGE = 0.5  # equivalence_residual: the change of ECMS's factor at a0 = +-1 (its factor: 2.2-3.2 on ftp75, 5th-95th percentile)
 
 
+def check_power_levels(value) -> int:
+    """``power_levels``, checked: a whole number 2 to 200."""
+    whole = isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+    if not (whole and 2 <= value <= 200):
+        raise ConfigError(f"power_levels = {value!r} is not allowed: expected a whole number 2 to 200")
+    return int(value)
+
+
 class ActionMap:
     def __init__(self, max_power_w: float, has_gen_brake: bool, continuous: bool = True,
                  power_levels: int = POWER_LEVELS, min_power_w: float = 0.0, mode: str = "engine_power"):
@@ -85,11 +94,9 @@ class ActionMap:
                               "does not take it")
         self.mode = mode
         self.chooses = mode in CHOOSER_MODES  # the environment's EquivalentFuelChooser makes the command
-        whole = isinstance(power_levels, (int, np.integer)) and not isinstance(power_levels, bool)
-        if (not continuous or self.chooses) and not (whole and 2 <= power_levels <= 200):
-            raise ConfigError(f"power_levels = {power_levels!r} is not allowed: expected a whole number 2 to 200")
         # the discrete design's actions, or the chooser designs' candidate set (unused by the Box designs)
-        self.power_levels = int(power_levels) if whole else POWER_LEVELS
+        uses_levels = not continuous or self.chooses
+        self.power_levels = check_power_levels(power_levels) if uses_levels else POWER_LEVELS
         self.max_power_w, self.continuous = float(max_power_w), bool(continuous)
         self.min_power_w = float(min_power_w)
         if not 0.0 <= self.min_power_w < self.max_power_w:

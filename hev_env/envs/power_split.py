@@ -84,7 +84,7 @@ class PowerSplitHEVEnv(gym.Env):
 
     ``action_mode="equivalence_factor"``: ``Box(-1, 1, (1,), float32)``, ``a0`` ECMS's equivalence
     factor ``s`` (1 at -1 to 5 at +1); the operating point of least fuel power + s * battery
-    chemical power over ECMS's candidate set is taken, with its start/stop hysteresis
+    chemical power over the chooser's candidate set (``power_levels``) is taken, with ECMS's start/stop hysteresis
     (``hev_env.control.equivalent_fuel``): RL-adapted ECMS. ``action_mode="equivalence_factor_soc"``:
     ``Box(-1, 1, (2,), float32)``, the same with ECMS's SOC feedback, ``a0`` its base factor and
     ``a1`` its SOC reference (0.4 at -1 to 0.8 at +1): ``s = max(s0 + 20 (reference - soc), 0)``.

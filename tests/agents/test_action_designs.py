@@ -90,6 +90,11 @@ def test_a_trained_policy_of_this_design_drives_through_the_same_minimisation(tm
                    "env_kwargs": {"action_mode": "equivalence_factor", "power_levels": 1}})
     with pytest.raises(ConfigError, match=r"bad: power_levels = 1 is not allowed: expected a whole number 2 to 200"):
         hev_env.simulate(cycle=CYCLE, controller=LearnedController(tmp_path / "bad"))
+    export_layers(tmp_path / "none", "ppo", weights, ["identity"], "clip", env.action_space, 18, None,
+                  {"vehicle": "escape_hybrid_2005", "control_dt_s": 1.0,
+                   "env_kwargs": {"action_mode": "equivalence_factor", "power_levels": None}})
+    with pytest.raises(ConfigError, match=r"none: power_levels = None is not allowed"):
+        LearnedController(tmp_path / "none")
     with pytest.raises(ConfigError, match="power_levels = 2.5 is not allowed"):
         PowerSplitHEVEnv(cycle=CYCLE, action_mode="equivalence_factor", power_levels=2.5)
     with pytest.raises(ConfigError, match="an action is an equivalence factor, not a command"):

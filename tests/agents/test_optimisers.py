@@ -262,11 +262,10 @@ def test_the_smoothed_replays_only_add_to_the_plain_ones():
     assert [it.smoothing_kg for it in smooth.iterations[n:]] == [1e-5, 1e-5]
     assert all(it.smoothing_kg == 0.0 for it in plain.iterations)
 
-    def priced(sol):
-        it = sol.chosen
-        return it.replay_fuel_kg + sol.marginal_fuel_kg_per_soc() * (0.6 - it.replay_soc_final)
+    from hev_agents.dp import _score
 
-    assert priced(smooth) <= priced(plain)
+    assert _score(smooth, smooth.chosen, 0.6) <= _score(plain, plain.chosen, 0.6)  # (confirmed first, then fuel)
+    assert [it.solved for it in smooth.iterations[n:]] == [False, True]  # the first round re-drives the solved policy
     assert smooth.smoothing_kg == smooth.chosen.smoothing_kg > 0.0  # here a smoothed replay is the best
     controller = DynamicProgramming(dataclasses.replace(COARSE, smoothing_iterations=2))
     run = hev_env.simulate(vehicle, cycle, controller, engine_temp_c=90.0)

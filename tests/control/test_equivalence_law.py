@@ -101,10 +101,12 @@ def test_the_release_decays_with_the_control_step_and_restarts_with_each_warm_up
                                               ("prius_2010", 0.0810962175839187)])
 def test_without_its_warm_up_terms_ecms_drives_as_before_them(vehicle, fuel_kg):
     """The fuel of the shipped ECMS of commit 48f7b4a, before the warm-up terms, on the cold
-    stop-and-go test (held on almost throughout): the terms at 1 and 0 give it back."""
+    stop-and-go test (held on almost throughout): the terms at 1 and 0 give it back (on the 24
+    power levels it took then)."""
     from hev_agents.ecms import ECMS, load_ecms_config
 
-    config = dataclasses.replace(load_ecms_config(vehicle=vehicle), warm_up_feedback=1.0, warm_up_release_s=0.0)
+    config = dataclasses.replace(load_ecms_config(vehicle=vehicle), warm_up_feedback=1.0, warm_up_release_s=0.0,
+                                 power_levels=24)
     assert hev_env.simulate(vehicle, "stop_and_go", ECMS(config)).metrics["fuel_kg"] == pytest.approx(fuel_kg, rel=1e-9)
     assert hev_env.simulate(vehicle, "stop_and_go", "ecms").metrics["fuel_kg"] != pytest.approx(fuel_kg, rel=1e-3)
 
