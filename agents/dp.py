@@ -309,8 +309,8 @@ def solve(vehicle, cycle, control_dt_s: float = 1.0, soc_initial: float = 0.6, g
     with near-ties broken towards the step before's engine power (``choose``), the first round
     on its own stages, each later one after learning the round before; the answer is the best
     confirmed replay of all. Without ``iterate``, the quasi-static model's plan as it is. ``start_from`` (a solution on the same cycle and
-    control step, e.g. to another final SOC) starts from every correction its replays measured,
-    from its temperatures (``engine_temp_c``, if given, must be its own) and with its policy's
+    control step, e.g. to another final SOC) starts from the corrections its replays taught it
+    (``DPSolution.learning``: after a smoothing phase, that phase's), from its temperatures (``engine_temp_c``, if given, must be its own) and with its policy's
     smoothing (``DPSolution.smoothing_kg``) throughout, without a smoothing phase of its own. ``plan_engine_warm`` prices every stage with a warm
     engine and leaves the warm-up's temperature out of the state (a study of what the engine's
     temperature is worth: ``scripts/dp_report.py``).
