@@ -177,14 +177,12 @@ class LearnedController(SupervisoryController):
         return SupervisoryCommand(*self._actions.command(action, s.demand_power_w))
 
 
-def _action_map(vehicle, space, min_power_w: float, mode: str = "engine_power", power_levels: int | None = None):
+def _action_map(vehicle, space, min_power_w: float, mode: str, power_levels: int):
     from hev_env.control.operating_line import operating_line
-    from hev_env.control.supervisory import CANDIDATE_POWER_LEVELS
     from hev_env.envs.actions import ActionMap
 
     return ActionMap.for_space(space, operating_line(vehicle.engine).max_power_w,
-                               vehicle.generator_brake.capacity_nm > 0, min_power_w, mode,
-                               CANDIDATE_POWER_LEVELS if power_levels is None else power_levels)
+                               vehicle.generator_brake.capacity_nm > 0, min_power_w, mode, power_levels)
 
 
 class TrustedSB3Controller(LearnedController):

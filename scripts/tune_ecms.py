@@ -152,13 +152,14 @@ def main():
     parser.add_argument("--warm-up-release", default="150,200", help="warm_up_release_s values [s]")
     parser.add_argument("--start-penalty", default="0.1", help="start_penalty_g values [g]")
     parser.add_argument("--stop-penalty", default="0.2", help="stop_penalty_g values [g]")
-    parser.add_argument("--power-levels", default="96", help="power_levels values (engine power candidates)")
+    parser.add_argument("--power-levels", default=None,
+                        help="power_levels values (engine power candidates; default: the shipped ecms.yaml's)")
     parser.add_argument("--soc-band", type=float, default=0.015, help="largest |final - initial SOC| allowed")
     parser.add_argument("--per-cycle", action="store_true",
                         help="also print each setting's SOC-corrected fuel and final - initial SOC per cycle")
     parser.add_argument("--hindsight", action="store_true",
                         help="instead of the search: per cycle, the constant factor that ends it charge-sustaining, "
-                             "found on the cycle itself, and its % of the DP against the shipped ECMS's")
+                             "found on the cycle itself, and its %% of the DP against the shipped ECMS's")
     parser.add_argument("--hindsight-bounds", default="1.5,4.5",
                         help="the factors the bisection starts between: one that drains, one that charges")
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
@@ -171,7 +172,7 @@ def main():
         _floats(args.equivalence_factor), _floats(args.soc_gain), _floats(args.soc_integral_gain),
         _floats(args.regen_reserve), _floats(args.warm_up_feedback),
         _floats(args.warm_up_release), _floats(args.start_penalty), _floats(args.stop_penalty),
-        [int(x) for x in args.power_levels.split(",")])]
+        [int(x) for x in (args.power_levels or str(load_ecms_config(vehicle=args.vehicle).power_levels)).split(",")])]
     with ProcessPoolExecutor(args.workers) as pool:
         results = list(pool.map(_run, [(args.vehicle, cycles, g) for g in grid]))
     fuel = np.array([[r[0] for r in out] for _, out in results])

@@ -28,9 +28,8 @@ from .quasi_static import QuasiStaticModel
 from .supervisory import (CANDIDATE_MIN_POWER_W, CANDIDATE_POWER_LEVELS, CandidateSet, SupervisoryCommand,
                           SupervisoryInput)
 
-# The defaults of the environment's chooser designs. ECMS's ecms.yaml shares the penalties and the
-# least power but takes 96 power levels: the 24 here are what every shipped policy trained with.
-POWER_LEVELS = CANDIDATE_POWER_LEVELS
+# The defaults of the environment's chooser designs, with CANDIDATE_POWER_LEVELS (24, what every
+# shipped policy trained with). ECMS's ecms.yaml shares the penalties and the least power but takes 96 levels.
 START_PENALTY_G = 0.1  # EST (tuned with ECMS, scripts/tune_ecms.py)
 STOP_PENALTY_G = 0.2  # EST
 
@@ -39,7 +38,7 @@ class EquivalentFuelChooser:
     """The least equivalent-fuel operating point of ``vehicle`` each control step (see the module
     docstring); :meth:`choose` keeps the hysteresis state between steps, :meth:`reset` clears it."""
 
-    def __init__(self, vehicle, control_dt_s: float, power_levels: int = POWER_LEVELS,
+    def __init__(self, vehicle, control_dt_s: float, power_levels: int = CANDIDATE_POWER_LEVELS,
                  candidate_min_power_w: float = CANDIDATE_MIN_POWER_W, start_penalty_g: float = START_PENALTY_G,
                  stop_penalty_g: float = STOP_PENALTY_G):
         self.dt = float(control_dt_s)

@@ -26,7 +26,7 @@ from .accounting import kinetic_soc_per_speed_squared
 from .operating_line import operating_line
 
 CANDIDATE_MIN_POWER_W = 4000.0  # the smallest engine power of the candidate set (EST: below it the line is inefficient)
-CANDIDATE_POWER_LEVELS = 24
+CANDIDATE_POWER_LEVELS = 24  # engine powers per mode: the environment's designs' default (ECMS takes 96, the DP 48)
 
 
 class SupervisoryInput(NamedTuple):

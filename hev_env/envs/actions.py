@@ -59,7 +59,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ..control import CandidateSet, SupervisoryCommand
-from ..control.supervisory import CANDIDATE_POWER_LEVELS as POWER_LEVELS
+from ..control.supervisory import CANDIDATE_POWER_LEVELS
 from ..errors import ConfigError
 
 
@@ -83,7 +83,7 @@ def check_power_levels(value) -> int:
 
 class ActionMap:
     def __init__(self, max_power_w: float, has_gen_brake: bool, continuous: bool = True,
-                 power_levels: int = POWER_LEVELS, min_power_w: float = 0.0, mode: str = "engine_power"):
+                 power_levels: int = CANDIDATE_POWER_LEVELS, min_power_w: float = 0.0, mode: str = "engine_power"):
         if mode not in ACTION_MODES:
             raise ConfigError(f"action_mode = {mode!r} is not allowed: expected one of {', '.join(ACTION_MODES)}")
         if mode != "engine_power" and not continuous:
@@ -96,7 +96,7 @@ class ActionMap:
         self.chooses = mode in CHOOSER_MODES  # the environment's EquivalentFuelChooser makes the command
         # the discrete design's actions, or the chooser designs' candidate set (unused by the Box designs)
         uses_levels = not continuous or self.chooses
-        self.power_levels = check_power_levels(power_levels) if uses_levels else POWER_LEVELS
+        self.power_levels = check_power_levels(power_levels) if uses_levels else CANDIDATE_POWER_LEVELS
         self.max_power_w, self.continuous = float(max_power_w), bool(continuous)
         self.min_power_w = float(min_power_w)
         if not 0.0 <= self.min_power_w < self.max_power_w:
@@ -111,7 +111,7 @@ class ActionMap:
 
     @classmethod
     def for_space(cls, space, max_power_w: float, has_gen_brake: bool, min_power_w: float = 0.0,
-                  mode: str = "engine_power", power_levels: int = POWER_LEVELS) -> "ActionMap":
+                  mode: str = "engine_power", power_levels: int = CANDIDATE_POWER_LEVELS) -> "ActionMap":
         """The map that produced ``space`` (a trained policy's action space; ``min_power_w``,
         ``mode`` and, for a chooser design, ``power_levels`` from the environment arguments it was
         trained with)."""

@@ -11,7 +11,7 @@ import hev_env
 from hev_agents.ecms import ECMS, load_ecms_config
 from hev_agents.learned import LearnedController
 from hev_agents.policy import export_layers
-from hev_env.control.equivalent_fuel import POWER_LEVELS
+from hev_env.control.supervisory import CANDIDATE_POWER_LEVELS
 from hev_env.envs import PowerSplitHEVEnv, PowerSplitHEVVectorEnv
 from hev_env.errors import ConfigError
 
@@ -21,7 +21,7 @@ CYCLE = "stop_and_go"
 def env_config(vehicle: str = "escape_hybrid_2005", **changes):
     """The shipped ECMS settings of ``vehicle`` on the environment's candidate set (``power_levels``
     24 by default, where ECMS's own file takes 96), with ``changes``."""
-    return dataclasses.replace(load_ecms_config(vehicle=vehicle), power_levels=POWER_LEVELS, **changes)
+    return dataclasses.replace(load_ecms_config(vehicle=vehicle), power_levels=CANDIDATE_POWER_LEVELS, **changes)
 
 
 def fixed_ecms(s: float) -> ECMS:
