@@ -208,7 +208,7 @@ def backward(stages: StageModel, soc_final: float, penalty_kg: float) -> tuple[n
     backward_warm_kernel(stages.tables(), warm, stages.thermal, warm_cost, np.empty(scratch), np.empty(scratch),
                          np.empty((soc.size, size), np.bool_), np.empty((soc.size, size), np.bool_), np.empty(points),
                          np.empty(points), np.empty(points, np.int64), np.empty(points),
-                         np.empty((warm.temp_grid_k.size, size), np.bool_))
+                         np.empty((warm.temp_grid_k.size, size), np.bool_), np.empty(scratch, np.int64), np.empty(scratch))
     return cost_to_go, warm_cost
 
 

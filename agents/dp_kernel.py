@@ -76,7 +76,7 @@ def _uniform_point(grid, x):
     """(i, w): ``x`` lies between points i and i + 1 of the uniform ``grid``, a share w of the
     way (held at the ends)."""
     n = grid.size
-    y = (x - grid[0]) * (n - 1) / (grid[n - 1] - grid[0])
+    y = (x - grid[0]) * ((n - 1) / (grid[n - 1] - grid[0]))  # (a loop-invariant factor: no division per call)
     i = min(max(int(np.floor(y)), 0), n - 2)
     return i, min(max(y - i, 0.0), 1.0)
 
@@ -143,27 +143,31 @@ def soc_after(t, k, soc, next_out, within_out):
 
 
 @jit
-def stage_totals(t, next_cost, k, soc, fuel_out, next_out, total_out, ok_out, within):
+def stage_totals(t, next_cost, k, soc, fuel_out, next_out, total_out, ok_out, best_out, within):
     """For every control ``u`` from ``soc`` at step ``k``, from each engine state (row 0: off,
     1: running in power-split mode, 2: in parallel mode): the fuel [kg] into ``fuel_out``, the
     next SOC into ``next_out`` (``soc_after``) and fuel plus the cost-to-go ``next_cost`` (S, 3)
-    into ``total_out`` (inf: infeasible or off the grid); ``ok_out[u]``: within the limits;
-    ``within`` (U,) scratch."""
+    into ``total_out`` (inf: infeasible or off the grid), its least over the controls into
+    ``best_out`` (3,); ``ok_out[u]``: within the limits; ``within`` (U,) scratch."""
     x0, x1 = t.soc_grid[0], t.soc_grid[t.soc_grid.size - 1]
     soc_after(t, k, soc, next_out, within)
     for u in range(t.state_after.size):
-        after = t.state_after[u]
-        ok = t.feasible[k, u] and within[u]
-        ok_out[u] = ok
-        for e in range(3):
+        ok_out[u] = t.feasible[k, u] and within[u]
+    for e in range(3):  # (the controls innermost: the arrays' own order)
+        best = np.inf
+        for u in range(t.state_after.size):
+            after = t.state_after[u]
             fuel = t.fuel_kg[k, u] + t.fuel_corr_kg[k, 3 * e + after]  # (3 e + after: dp_stages.CLASS_NAMES)
             fuel_out[e, u] = fuel
             s_next = next_out[e, u]
-            if ok and x0 <= s_next <= x1:
+            if ok_out[u] and x0 <= s_next <= x1:
                 i, w = _uniform_point(t.soc_grid, s_next)
-                total_out[e, u] = fuel + _lerp(next_cost[i, after], next_cost[i + 1, after], w)
+                total = fuel + _lerp(next_cost[i, after], next_cost[i + 1, after], w)
             else:
-                total_out[e, u] = np.inf
+                total = np.inf
+            total_out[e, u] = total
+            best = min(best, total)
+        best_out[e] = best
 
 
 @jit
@@ -203,29 +207,48 @@ def _warm_temps(t, w, thermal, k, temp_k, held, fuel_out, temp_out, point_out, s
 
 
 @jit
-def _warm_totals(t, next_cost, fuel, point, share, feasible, next_soc, within, total_out, ok_out, first_state):
-    """A warm-up stage's fuel plus the cost-to-go ``next_cost`` (S, 3, NT), bilinear in the next
-    SOC and temperature, from the parts :func:`soc_after` and :func:`_warm_temps` computed."""
+def _soc_points(t, next_soc, point_out, share_out):
+    """Where each next SOC ``next_soc`` (3, U) lies on the grid: between points ``point_out``
+    and + 1, a share ``share_out`` of the way (off the grid: ``point_out`` -1). The warm-up
+    phase's temperature points all share them, so they are found once per SOC point."""
     x0, x1 = t.soc_grid[0], t.soc_grid[t.soc_grid.size - 1]
-    for u in range(t.state_after.size):
-        after = t.state_after[u]
-        ok = feasible[u] and within[u]
-        ok_out[u] = ok
-        for e in range(first_state, 3):
+    for e in range(3):
+        for u in range(t.state_after.size):
             s_next = next_soc[e, u]
-            if ok and x0 <= s_next <= x1:
-                i, ws = _uniform_point(t.soc_grid, s_next)
-                jn, wn = point[e, u], share[e, u]
-                total_out[e, u] = fuel[e, u] + _lerp(
+            if x0 <= s_next <= x1:
+                point_out[e, u], share_out[e, u] = _uniform_point(t.soc_grid, s_next)
+            else:
+                point_out[e, u], share_out[e, u] = -1, 0.0
+
+
+@jit
+def _warm_totals(t, next_cost, fuel, point, share, feasible, soc_point, soc_share, within, total_out, ok_out,
+                 best_out, first_state):
+    """A warm-up stage's fuel plus the cost-to-go ``next_cost`` (S, 3, NT), bilinear in the next
+    SOC (on the grid where :func:`_soc_points` put it) and temperature, from the parts
+    :func:`soc_after` and :func:`_warm_temps` computed; the least over the controls per engine
+    state into ``best_out`` (3,)."""
+    for u in range(t.state_after.size):
+        ok_out[u] = feasible[u] and within[u]
+    for e in range(first_state, 3):  # (the controls innermost: the arrays' own order)
+        best = np.inf
+        for u in range(t.state_after.size):
+            i = soc_point[e, u]
+            if ok_out[u] and i >= 0:
+                after, ws, jn, wn = t.state_after[u], soc_share[e, u], point[e, u], share[e, u]
+                total = fuel[e, u] + _lerp(
                     _lerp(next_cost[i, after, jn], next_cost[i + 1, after, jn], ws),
                     _lerp(next_cost[i, after, jn + 1], next_cost[i + 1, after, jn + 1], ws), wn)
             else:
-                total_out[e, u] = np.inf
+                total = np.inf
+            total_out[e, u] = total
+            best = min(best, total)
+        best_out[e] = best
 
 
 @jit
 def warm_stage_totals(t, w, thermal, next_cost, k, soc, temp_k, held, fuel_out, next_out, temp_out, total_out, ok_out,
-                      within, point, share, feasible):
+                      within, point, share, feasible, soc_point, soc_share, best):
     """``stage_totals`` for a step ``k`` of the warm-up phase, from ``soc``, the engine at
     ``temp_k`` and, with ``held``, held on by the low-level control (engine off infeasible);
     ``next_cost`` (S, 3, NT) over the SOC, the engine state and the warm-up temperature points
@@ -233,10 +256,13 @@ def warm_stage_totals(t, w, thermal, next_cost, k, soc, temp_k, held, fuel_out, 
     temperature points about ``temp_k`` and the next temperature the plant's lumped thermal
     model's with the stage's fuel (``temp_out``; at the threshold the hold ends); released, the
     stage is priced as after the phase (the engine at the replay's temperature; ``temp_out``
-    inf). Scratch: ``within``, ``feasible`` (U,), ``point``, ``share`` (3, U)."""
+    inf). Scratch: ``within``, ``feasible`` (U,), ``point``, ``share``, ``soc_point``,
+    ``soc_share`` (3, U), ``best`` (3,)."""
     soc_after(t, k, soc, next_out, within)
+    _soc_points(t, next_out, soc_point, soc_share)
     _warm_temps(t, w, thermal, k, temp_k, held, fuel_out, temp_out, point, share, feasible, 0)
-    _warm_totals(t, next_cost, fuel_out, point, share, feasible, next_out, within, total_out, ok_out, 0)
+    _warm_totals(t, next_cost, fuel_out, point, share, feasible, soc_point, soc_share, within, total_out, ok_out,
+                 best, 0)
 
 
 @jit
@@ -280,24 +306,21 @@ def backward_kernel(t, cost_to_go, k_first, fuel, nxt, total, ok, within):
     n = t.fuel_kg.shape[0]
     for k in range(n - 1, k_first - 1, -1):
         for i in prange(t.soc_grid.size):
-            stage_totals(t, cost_to_go[k + 1], k, t.soc_grid[i], fuel[i], nxt[i], total[i], ok[i], within[i])
-            for e in range(3):
-                best = np.inf
-                for u in range(total.shape[2]):
-                    best = min(best, total[i, e, u])
-                cost_to_go[k, i, e] = best
+            stage_totals(t, cost_to_go[k + 1], k, t.soc_grid[i], fuel[i], nxt[i], total[i], ok[i], cost_to_go[k, i],
+                         within[i])
 
 
 @jit_parallel
-def backward_warm_kernel(t, w, thermal, cost_to_go, nxt, total, ok, within, fuel, temp, point, share, feasible):
+def backward_warm_kernel(t, w, thermal, cost_to_go, nxt, total, ok, within, fuel, temp, point, share, feasible,
+                         soc_point, soc_share):
     """Fill ``cost_to_go[k]`` (S, 3, NT) for k = K-1 .. 0 of the warm-up phase from
     ``cost_to_go[K]``, the engine warming by ``thermal`` (``EngineThermalParams``; a parallel
     kernel takes it as an argument of its own, not nested in ``w``); the temperature points below the last are held on, the last released; a
     held point beyond the step's reach (``WarmTables.reach``) takes its nearest reached point's
     cost (what a reached point next to it interpolates towards), and a held engine off after the
-    first step costs ``UNREACHED_KG``. Scratch: ``nxt``, ``total`` (S, 3, U), ``ok``,
-    ``within`` (S, U); per temperature point ``fuel``, ``temp``, ``share`` (NT, 3, U), ``point``
-    (NT, 3, U) integers, ``feasible`` (NT, U)."""
+    first step costs ``UNREACHED_KG``. Scratch: ``nxt``, ``total``, ``soc_share`` (S, 3, U),
+    ``soc_point`` (S, 3, U) integers, ``ok``, ``within`` (S, U); per temperature point ``fuel``,
+    ``temp``, ``share`` (NT, 3, U), ``point`` (NT, 3, U) integers, ``feasible`` (NT, U)."""
     steps, nt = w.fuel_kg.shape[0], w.temp_grid_k.size
     for k in range(steps - 1, -1, -1):
         for j in range(nt):  # what does not depend on the SOC, once per temperature point
@@ -306,20 +329,16 @@ def backward_warm_kernel(t, w, thermal, cost_to_go, nxt, total, ok, within, fuel
                         1 if held and k > 0 else 0)
         for i in prange(t.soc_grid.size):
             soc_after(t, k, t.soc_grid[i], nxt[i], within[i])
+            _soc_points(t, nxt[i], soc_point[i], soc_share[i])  # (the same for every temperature point)
             for j in range(nt):
                 held = j < nt - 1
                 if held and not (w.reach[k, 0] <= j <= w.reach[k, 1]):
                     continue
                 first = 1 if held and k > 0 else 0
-                _warm_totals(t, cost_to_go[k + 1], fuel[j], point[j], share[j], feasible[j], nxt[i], within[i],
-                             total[i], ok[i], first)
+                _warm_totals(t, cost_to_go[k + 1], fuel[j], point[j], share[j], feasible[j], soc_point[i], soc_share[i],
+                             within[i], total[i], ok[i], cost_to_go[k, i, :, j], first)
                 for e in range(first):
                     cost_to_go[k, i, e, j] = UNREACHED_KG
-                for e in range(first, 3):
-                    best = np.inf
-                    for u in range(total.shape[2]):
-                        best = min(best, total[i, e, u])
-                    cost_to_go[k, i, e, j] = best
             for j in range(nt - 1):  # a held point beyond the reach: its nearest reached point's
                 if j < w.reach[k, 0] or j > w.reach[k, 1]:
                     jr = min(max(j, w.reach[k, 0]), w.reach[k, 1])

@@ -124,6 +124,7 @@ class StageModel:
         self._ok = np.empty(size, np.bool_)
         self._temp, self._within = np.empty((3, size)), np.empty(size, np.bool_)
         self._point, self._share, self._feasible = np.empty((3, size), np.int64), np.empty((3, size)), np.empty(size, np.bool_)
+        self._soc_point, self._soc_share, self._best = np.empty((3, size), np.int64), np.empty((3, size)), np.empty(3)
         self._warm_up_phase(engine_temp_c, ambient_temp_c, 0.0 if plan_engine_warm else warm_up_temp_step_k)
         self._tabulate(temps, held)
 
@@ -234,7 +235,7 @@ class StageModel:
         """Every control's stage from ``soc`` at step ``k`` from each engine state (rows OFF,
         SPLIT, PARALLEL): (fuel [kg], next SOC, fuel + cost-to-go ``next_cost``, within the
         limits); the arrays are scratch, overwritten by the next call."""
-        stage_totals(self.tables(), next_cost, k, float(soc), self._fuel, self._next, self._total, self._ok,
+        stage_totals(self.tables(), next_cost, k, float(soc), self._fuel, self._next, self._total, self._ok, self._best,
                      self._within)
         return self._fuel, self._next, self._total, self._ok
 
@@ -244,7 +245,7 @@ class StageModel:
         released): (fuel, next SOC, next temperature, total, within the limits), scratch."""
         warm_stage_totals(self.tables(), self.warm_tables(), self.thermal, next_cost, k, float(soc), float(temp_c) + KELVIN,
                           bool(held), self._fuel, self._next, self._temp, self._total, self._ok, self._within,
-                          self._point, self._share, self._feasible)
+                          self._point, self._share, self._feasible, self._soc_point, self._soc_share, self._best)
         return self._fuel, self._next, self._temp - KELVIN, self._total, self._ok
 
     def learn(self, log: ReplayLog) -> None:
