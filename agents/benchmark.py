@@ -99,6 +99,10 @@ def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE,
     vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
     groups = expand_controllers(controllers)
     jobs = [(cycle, float(soc)) for cycle in cycles for soc in soc_initials]
+    # the longest cycles first, so that the last job a worker takes is a short one (a job's DP
+    # solves grow with the cycle's length); the rows keep the order asked for
+    length_s = {cycle: load_cycle(cycle).duration_s for cycle in cycles}
+    jobs.sort(key=lambda job: -length_s[job[0]])
     workers = min(workers or os.cpu_count() or 1, len(jobs))
     args = [(vehicle, cycle, soc, groups, controller_options or {}) for cycle, soc in jobs]
     results = []
@@ -127,7 +131,8 @@ def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE,
             results.append(_job(a))
             if progress:
                 progress(f"{cycle} from SOC {soc:g}")
-    return [row for rows in results for row in rows]
+    by_job = dict(zip(jobs, results))
+    return [row for cycle in cycles for soc in soc_initials for row in by_job[(cycle, float(soc))]]
 
 
 def _job(args) -> list[dict]:

@@ -402,6 +402,25 @@ def test_pooled_runs_give_the_mean_and_the_spread():
     assert row["engine_starts"] == 11.5 and row["charge_sustaining"] is False
 
 
+def test_the_benchmark_runs_the_longest_cycles_first_and_gives_the_rows_in_the_order_asked(monkeypatch):
+    """A job's DP solves grow with its cycle's length: the longest go to the workers first, so a
+    worker's last job is a short one; the rows stay in the order of the cycles and SOCs asked."""
+    import hev_agents.benchmark as benchmark
+
+    ran = []
+
+    def job(args):
+        _, cycle, soc, _, _ = args
+        ran.append((cycle, soc))
+        return [{"cycle": cycle, "soc_initial": soc}]
+
+    monkeypatch.setattr(benchmark, "_job", job)
+    cycles = ["stop_and_go", "hwfet", "ftp75", "udds"]  # 153, 765, 1874 and 1369 s long
+    rows = run_benchmark(["rule"], cycles, soc_initials=(0.5, 0.7), workers=1)
+    assert [c for c, _ in ran] == ["ftp75", "ftp75", "udds", "udds", "hwfet", "hwfet", "stop_and_go", "stop_and_go"]
+    assert [(r["cycle"], r["soc_initial"]) for r in rows] == [(c, s) for c in cycles for s in (0.5, 0.7)]
+
+
 def test_no_controller_beats_the_dp_on_short_cycles():
     """The yardstick's second promise, on the stop-and-go test from a cold engine and from two
     other initial SOCs: rule, ECMS and the shipped PPO score at most 100.3 % of the DP to the same
