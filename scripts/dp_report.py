@@ -2,7 +2,8 @@
 temperature's effect (its warm-up state and its stage cost), and the solve time.
 
     python scripts/dp_report.py [--vehicle escape_hybrid_2005] [--cycles ...] [--study ftp75,udds]
-                                [--parts agreement,grid,temperature,timing,far] [--far stop_and_go]
+                                [--parts agreement,grid,temperature,timing,far,far_grid] [--far stop_and_go]
+                                [--far-soc 0.7] [--far-controllers ecms,ppo]
 
 Every figure is the policy's replay in the full plant, except the "planned" columns (the plan on
 the corrected quasi-static stages). Tables print as markdown.
@@ -22,7 +23,7 @@ from hev_env.errors import ConfigError
 from hev_agents.dp import AGREEMENT_FUEL, AGREEMENT_SOC, load_dp_config, solve
 
 RANDOM_CYCLES = ("synthetic:1", "synthetic:2", "synthetic:3")
-PARTS = ("agreement", "grid", "temperature", "timing", "far")
+PARTS = ("agreement", "grid", "temperature", "timing", "far", "far_grid")
 FAR_FACTORS = (2.0, 2.5, 3.0, 3.5)  # constant equivalence factors: from draining to charging hard
 FAR_SOCS = (0.5, 0.6, 0.7)
 
@@ -157,6 +158,43 @@ def far_study(vehicle, cycles) -> None:
           f"{FAR_FROM_INITIAL_SOC:g} of its initial SOC: " + ", ".join(f"{k} {v:.1f} %" for k, v in sorted(worst.items())))
 
 
+def far_grid_study(vehicle, cycles, socs, controllers) -> None:
+    """Runs of the shipped controllers that end far from their initial SOC, against the
+    benchmark's second solve (``benchmark.dp_solutions``: from no corrections, every iteration,
+    48 engine powers, the SOC step halved) and the same solve on other grids: how much the
+    yardstick for such a run depends on its grid."""
+    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
+    from hev_agents.dp import DynamicProgramming
+    from hev_env.control import make_controller
+
+    base_grid = load_dp_config()
+    far = dataclasses.replace(base_grid, min_iterations=base_grid.max_iterations)
+    grids = {f"{levels} powers, SOC step {step:g}": dataclasses.replace(far, power_levels=levels, soc_step=step)
+             for levels in (base_grid.power_levels, 2 * base_grid.power_levels)
+             for step in (base_grid.soc_step / 2, base_grid.soc_step)}
+    print("\n### Far-target runs: the second solve on other grids (% of DP)\n")
+    print("| cycle | initial SOC | controller | final - initial SOC | the benchmark's | " + " | ".join(grids) + " |")
+    print("|---|---|---|---|---|" + "---|" * len(grids))
+    for name in cycles:
+        cycle = hev_env.load_cycle(name)
+        for soc0 in socs:
+            dp = DynamicProgramming()
+            hev_env.simulate(vehicle, cycle, dp, soc_initial=soc0)
+            base = dp.solution
+            dt, engine_c, ambient_c = base.run
+            for controller in controllers:
+                m = hev_env.simulate(vehicle, cycle, make_controller(controller), soc_initial=soc0).metrics
+                target = m["soc_final"]
+                if abs(target - soc0) <= FAR_FROM_INITIAL_SOC:
+                    continue
+                shown = [dp_fuel_to(dp_solutions(vehicle, cycle, base, target), target)]
+                shown += [dp_fuel_to([solve(vehicle, cycle, dt, soc0, g, soc_final=target, engine_temp_c=engine_c,
+                                            ambient_temp_c=ambient_c)], target) for g in grids.values()]
+                cells = ["-" if f is None else f"{100 * f / m['fuel_kg']:.2f}" for f in shown]
+                print(f"| {name} | {soc0:.1f} | {controller} | {target - soc0:+.3f} | " + " | ".join(cells) + " |",
+                      flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
@@ -164,7 +202,9 @@ def main():
                         help="cycles of the agreement table (default: every built-in and three random ones)")
     parser.add_argument("--study", default="ftp75,udds", help="cycles of the grid, temperature and timing studies")
     parser.add_argument("--parts", default=",".join(PARTS), help=f"any of {', '.join(PARTS)}")
-    parser.add_argument("--far", default="stop_and_go", help="cycles of the far-from-initial-SOC study")
+    parser.add_argument("--far", default="stop_and_go", help="cycles of the far-from-initial-SOC studies")
+    parser.add_argument("--far-soc", default="0.7", help="initial SOCs of the far_grid study")
+    parser.add_argument("--far-controllers", default="ecms,ppo", help="controllers of the far_grid study")
     args = parser.parse_args()
     vehicle = hev_env.load_vehicle(args.vehicle)
     grid = load_dp_config()
@@ -185,6 +225,9 @@ def main():
         timing(vehicle, study[:1], grid)
     if "far" in parts:
         far_study(vehicle, args.far.split(","))
+    if "far_grid" in parts:
+        far_grid_study(vehicle, args.far.split(","), [float(x) for x in args.far_soc.split(",")],
+                       args.far_controllers.split(","))
 
 
 if __name__ == "__main__":
