@@ -173,8 +173,8 @@ class PowerSplitHEVEnv(gym.Env):
       ``ambient_temp_c``, ``speed_scale`` to (low, high) ranges.
     * ``continuous``: the Box action space (``True``) or the discrete candidate set (``False``)
       of ``power_levels`` engine powers per mode (with the chooser designs, ``power_levels`` is
-      the candidate set the chooser picks from: 24 by default, what the shipped policies trained
-      on; the ``ecms`` controller's own takes 96); ``action_min_power_w``: the least power a
+      the candidate set the chooser picks from: 24 by default, what the Escape's shipped policy
+      trained on, the Prius's on 96; the ``ecms`` controller's own takes 96); ``action_min_power_w``: the least power a
       running engine is asked for under the Box space; ``action_mode``: ``"engine_power"``,
       ``"torque_split"``, ``"equivalence_factor"``, ``"equivalence_factor_soc"`` or
       ``"equivalence_residual"`` (above).

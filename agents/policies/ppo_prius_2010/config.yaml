@@ -37,6 +37,7 @@ env_kwargs:
     - 0.9
     - 1.1
   vehicle: prius_2010
+  power_levels: 96
   action_mode: equivalence_residual
   equivalence_law:
     equivalence_factor: 2.75

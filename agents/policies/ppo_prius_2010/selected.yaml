@@ -1,6 +1,6 @@
 timesteps: 250000
 failed: 0
-soc_corrected_l_per_100km: 3.713125608070044
+soc_corrected_l_per_100km: 3.6994479093751935
 validation_cycles:
 - synthetic:1001
 - synthetic:1002
