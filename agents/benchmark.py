@@ -98,11 +98,13 @@ def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE,
         raise ConfigError(f"backend {backend!r} is not allowed: expected one of {', '.join(BACKENDS)}")
     vehicle = vehicle if isinstance(vehicle, Vehicle) else load_vehicle(vehicle, overrides)
     groups = expand_controllers(controllers)
-    jobs = [(cycle, float(soc)) for cycle in cycles for soc in soc_initials]
+    cycles, soc_initials = list(cycles), [float(soc) for soc in soc_initials]
+    asked = [(cycle, soc) for cycle in cycles for soc in soc_initials]
     # the longest cycles first, so that the last job a worker takes is a short one (a job's DP
     # solves grow with the cycle's length); the rows keep the order asked for
-    length_s = {cycle: load_cycle(cycle).duration_s for cycle in cycles}
-    jobs.sort(key=lambda job: -length_s[job[0]])
+    length_s = [_length_s(cycle) for cycle in cycles]
+    order = sorted(range(len(asked)), key=lambda i: -length_s[i // len(soc_initials)])
+    jobs = [asked[i] for i in order]
     workers = min(workers or os.cpu_count() or 1, len(jobs))
     args = [(vehicle, cycle, soc, groups, controller_options or {}) for cycle, soc in jobs]
     results = []
@@ -131,8 +133,19 @@ def run_benchmark(controllers, cycles, vehicle: Vehicle | str = DEFAULT_VEHICLE,
             results.append(_job(a))
             if progress:
                 progress(f"{cycle} from SOC {soc:g}")
-    by_job = dict(zip(jobs, results))
-    return [row for cycle in cycles for soc in soc_initials for row in by_job[(cycle, float(soc))]]
+    in_order = [None] * len(asked)
+    for i, rows in zip(order, results):
+        in_order[i] = rows
+    return [row for rows in in_order for row in rows]
+
+
+def _length_s(cycle) -> float:
+    """The cycle's duration [s] (0 for one this process cannot read: a file only a Ray cluster's
+    nodes have, whose job says what is wrong with it if anything is)."""
+    try:
+        return load_cycle(cycle).duration_s
+    except (ConfigError, OSError):
+        return 0.0
 
 
 def _job(args) -> list[dict]:

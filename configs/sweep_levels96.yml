@@ -1,5 +1,5 @@
 # Issue 15: the two ECMS-based designs retrained on ECMS's 96 engine powers (env_kwargs.power_levels
-# 96; the shipped policies trained on the chooser's default 24) on the held-out protocol
+# 96; the policies shipped before it trained on the chooser's default 24) on the held-out protocol
 # (ppo_protocol.yml), with the protocol's exploration:
 #   hev sweep configs/sweep_levels96.yml --out runs/levels96
 # three seeds of each design, trained from scratch, 500 000 steps each; ranked on the validation

@@ -24,6 +24,7 @@ from hev_agents.dp import AGREEMENT_FUEL, AGREEMENT_SOC, load_dp_config, solve
 
 RANDOM_CYCLES = ("synthetic:1", "synthetic:2", "synthetic:3")
 PARTS = ("agreement", "grid", "temperature", "timing", "far", "far_grid")
+DEFAULT_PARTS = PARTS[:5]  # (far_grid only when asked: minutes a cycle)
 FAR_FACTORS = (2.0, 2.5, 3.0, 3.5)  # constant equivalence factors: from draining to charging hard
 FAR_SOCS = (0.5, 0.6, 0.7)
 
@@ -159,10 +160,11 @@ def far_study(vehicle, cycles) -> None:
 
 
 def far_grid_study(vehicle, cycles, socs, controllers) -> None:
-    """Runs of the shipped controllers that end far from their initial SOC, against the
-    benchmark's second solve (``benchmark.dp_solutions``: from no corrections, every iteration,
-    48 engine powers, the SOC step halved) and the same solve on other grids: how much the
-    yardstick for such a run depends on its grid."""
+    """Runs of the shipped controllers that end far from their initial SOC, scored as the
+    benchmark scores them (the better of ``benchmark.dp_solutions``' two: from the
+    charge-sustaining solve's corrections, and the second solve, from none, every iteration, the
+    SOC step halved) and by the second solve on each grid of 48 or twice as many engine powers and
+    a SOC step halved or not: how much the yardstick for such a run depends on its grid."""
     from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
     from hev_agents.dp import DynamicProgramming
     from hev_env.control import make_controller
@@ -172,6 +174,7 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
     grids = {f"{levels} powers, SOC step {step:g}": dataclasses.replace(far, power_levels=levels, soc_step=step)
              for levels in (base_grid.power_levels, 2 * base_grid.power_levels)
              for step in (base_grid.soc_step / 2, base_grid.soc_step)}
+    shipped = next(iter(grids))  # the benchmark's own second solve: dp_solutions has it
     print("\n### Far-target runs: the second solve on other grids (% of DP)\n")
     print("| cycle | initial SOC | controller | final - initial SOC | the benchmark's | " + " | ".join(grids) + " |")
     print("|---|---|---|---|---|" + "---|" * len(grids))
@@ -187,9 +190,11 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
                 target = m["soc_final"]
                 if abs(target - soc0) <= FAR_FROM_INITIAL_SOC:
                     continue
-                shown = [dp_fuel_to(dp_solutions(vehicle, cycle, base, target), target)]
-                shown += [dp_fuel_to([solve(vehicle, cycle, dt, soc0, g, soc_final=target, engine_temp_c=engine_c,
-                                            ambient_temp_c=ambient_c)], target) for g in grids.values()]
+                solutions = dp_solutions(vehicle, cycle, base, target)
+                shown = [dp_fuel_to(solutions, target)]
+                shown += [dp_fuel_to(solutions[-1:] if name == shipped else
+                                     [solve(vehicle, cycle, dt, soc0, g, soc_final=target, engine_temp_c=engine_c,
+                                            ambient_temp_c=ambient_c)], target) for name, g in grids.items()]
                 cells = ["-" if f is None else f"{100 * f / m['fuel_kg']:.2f}" for f in shown]
                 print(f"| {name} | {soc0:.1f} | {controller} | {target - soc0:+.3f} | " + " | ".join(cells) + " |",
                       flush=True)
@@ -201,7 +206,8 @@ def main():
     parser.add_argument("--cycles", default=",".join(tuple(cycle_names()) + RANDOM_CYCLES),
                         help="cycles of the agreement table (default: every built-in and three random ones)")
     parser.add_argument("--study", default="ftp75,udds", help="cycles of the grid, temperature and timing studies")
-    parser.add_argument("--parts", default=",".join(PARTS), help=f"any of {', '.join(PARTS)}")
+    parser.add_argument("--parts", default=",".join(DEFAULT_PARTS),
+                        help=f"any of {', '.join(PARTS)} (default: all but far_grid)")
     parser.add_argument("--far", default="stop_and_go", help="cycles of the far-from-initial-SOC studies")
     parser.add_argument("--far-soc", default="0.7", help="initial SOCs of the far_grid study")
     parser.add_argument("--far-controllers", default="ecms,ppo", help="controllers of the far_grid study")

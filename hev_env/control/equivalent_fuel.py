@@ -28,8 +28,8 @@ from .quasi_static import QuasiStaticModel
 from .supervisory import (CANDIDATE_MIN_POWER_W, CANDIDATE_POWER_LEVELS, CandidateSet, SupervisoryCommand,
                           SupervisoryInput)
 
-# The defaults of the environment's chooser designs, with CANDIDATE_POWER_LEVELS (24, what every
-# shipped policy trained with). ECMS's ecms.yaml shares the penalties and the least power but takes 96 levels.
+# The defaults of the environment's chooser designs, with CANDIDATE_POWER_LEVELS (24, what the
+# Escape's shipped policy trained with; the Prius's records 96). ECMS's ecms.yaml shares the penalties and the least power but takes 96 levels.
 START_PENALTY_G = 0.1  # EST (tuned with ECMS, scripts/tune_ecms.py)
 STOP_PENALTY_G = 0.2  # EST
 

@@ -419,6 +419,12 @@ def test_the_benchmark_runs_the_longest_cycles_first_and_gives_the_rows_in_the_o
     rows = run_benchmark(["rule"], cycles, soc_initials=(0.5, 0.7), workers=1)
     assert [c for c, _ in ran] == ["ftp75", "ftp75", "udds", "udds", "hwfet", "hwfet", "stop_and_go", "stop_and_go"]
     assert [(r["cycle"], r["soc_initial"]) for r in rows] == [(c, s) for c in cycles for s in (0.5, 0.7)]
+    # a Cycle object as well as names, a cycle asked twice, the SOCs from a generator
+    nedc = hev_env.load_cycle("nedc")
+    ran.clear()
+    rows = run_benchmark(["rule"], ["stop_and_go", nedc, "stop_and_go"], soc_initials=(s for s in [0.6]), workers=1)
+    assert [c for c, _ in ran] == [nedc, "stop_and_go", "stop_and_go"]
+    assert [r["cycle"] for r in rows] == ["stop_and_go", nedc, "stop_and_go"]
 
 
 def test_no_controller_beats_the_dp_on_short_cycles():
