@@ -164,8 +164,11 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
     benchmark scores them (the better of ``benchmark.dp_solutions``' two: from the
     charge-sustaining solve's corrections, and the second solve, from none, every iteration, the
     SOC step halved) and by the second solve on each grid of 48 or twice as many engine powers and
-    a SOC step halved or not: how much the yardstick for such a run depends on its grid."""
-    from hev_agents.benchmark import FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
+    a SOC step halved or not: how much the yardstick for such a run depends on its grid. The last
+    column is the best replay of any iteration of the benchmark's two solves, its plan confirmed or
+    not (the benchmark takes the best whose plan the replay confirmed, if any is)."""
+    from hev_agents.benchmark import DP_TARGET_MISS, FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
+    from hev_agents.dp import fuel_priced_to
     from hev_agents.dp import DynamicProgramming
     from hev_env.control import make_controller
 
@@ -176,8 +179,15 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
              for step in (base_grid.soc_step / 2, base_grid.soc_step)}
     shipped = next(iter(grids))  # the benchmark's own second solve: dp_solutions has it
     print("\n### Far-target runs: the second solve on other grids (% of DP)\n")
-    print("| cycle | initial SOC | controller | final - initial SOC | the benchmark's | " + " | ".join(grids) + " |")
-    print("|---|---|---|---|---|" + "---|" * len(grids))
+    print("| cycle | initial SOC | controller | final - initial SOC | the benchmark's | " + " | ".join(grids)
+          + " | any replay of the benchmark's solves |")
+    print("|---|---|---|---|---|" + "---|" * (len(grids) + 1))
+
+    def any_replay_kg(solutions, target):
+        priced = [fuel_priced_to(it.replay_fuel_kg, it.replay_soc_final, target, sol.marginal_fuel_kg_per_soc())
+                  for sol in solutions for it in sol.iterations if abs(it.replay_soc_final - target) <= DP_TARGET_MISS]
+        return min(priced) if priced else None
+
     for name in cycles:
         cycle = hev_env.load_cycle(name)
         for soc0 in socs:
@@ -192,9 +202,10 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
                     continue
                 solutions = dp_solutions(vehicle, cycle, base, target)
                 shown = [dp_fuel_to(solutions, target)]
-                shown += [dp_fuel_to(solutions[-1:] if name == shipped else
+                shown += [dp_fuel_to(solutions[-1:] if label == shipped else
                                      [solve(vehicle, cycle, dt, soc0, g, soc_final=target, engine_temp_c=engine_c,
-                                            ambient_temp_c=ambient_c)], target) for name, g in grids.items()]
+                                            ambient_temp_c=ambient_c)], target) for label, g in grids.items()]
+                shown.append(any_replay_kg(solutions, target))
                 cells = ["-" if f is None else f"{100 * f / m['fuel_kg']:.2f}" for f in shown]
                 print(f"| {name} | {soc0:.1f} | {controller} | {target - soc0:+.3f} | " + " | ".join(cells) + " |",
                       flush=True)
