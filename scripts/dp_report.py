@@ -168,8 +168,7 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
     column is the best replay of any iteration of the benchmark's two solves, its plan confirmed or
     not (the benchmark takes the best whose plan the replay confirmed, if any is)."""
     from hev_agents.benchmark import DP_TARGET_MISS, FAR_FROM_INITIAL_SOC, dp_fuel_to, dp_solutions
-    from hev_agents.dp import fuel_priced_to
-    from hev_agents.dp import DynamicProgramming
+    from hev_agents.dp import DynamicProgramming, fuel_priced_to
     from hev_env.control import make_controller
 
     base_grid = load_dp_config()
@@ -211,6 +210,17 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
                       flush=True)
 
 
+def _socs(text: str) -> list[float]:
+    """``--far-soc``: initial SOCs, comma-separated, each in (0, 1)."""
+    try:
+        socs = [float(x) for x in text.split(",")]
+    except ValueError:
+        socs = []
+    if not socs or not all(0.0 < s < 1.0 for s in socs):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected initial SOCs between 0 and 1, comma-separated, e.g. 0.5,0.7")
+    return socs
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--vehicle", default="escape_hybrid_2005")
@@ -220,7 +230,7 @@ def main():
     parser.add_argument("--parts", default=",".join(DEFAULT_PARTS),
                         help=f"any of {', '.join(PARTS)} (default: all but far_grid)")
     parser.add_argument("--far", default="stop_and_go", help="cycles of the far-from-initial-SOC studies")
-    parser.add_argument("--far-soc", default="0.7", help="initial SOCs of the far_grid study")
+    parser.add_argument("--far-soc", default=[0.7], type=_socs, help="initial SOCs of the far_grid study (default 0.7)")
     parser.add_argument("--far-controllers", default="ecms,ppo", help="controllers of the far_grid study")
     args = parser.parse_args()
     vehicle = hev_env.load_vehicle(args.vehicle)
@@ -243,8 +253,7 @@ def main():
     if "far" in parts:
         far_study(vehicle, args.far.split(","))
     if "far_grid" in parts:
-        far_grid_study(vehicle, args.far.split(","), [float(x) for x in args.far_soc.split(",")],
-                       args.far_controllers.split(","))
+        far_grid_study(vehicle, args.far.split(","), args.far_soc, args.far_controllers.split(","))
 
 
 if __name__ == "__main__":
