@@ -210,6 +210,15 @@ def far_grid_study(vehicle, cycles, socs, controllers) -> None:
                       flush=True)
 
 
+def _parts(text: str) -> list[str]:
+    """``--parts``: names from PARTS, comma-separated."""
+    parts = [p.strip() for p in text.split(",") if p.strip()]
+    unknown = [p for p in parts if p not in PARTS]
+    if unknown or not parts:
+        raise argparse.ArgumentTypeError(f"{', '.join(unknown) or repr(text)} is not a part: expected any of {', '.join(PARTS)}")
+    return parts
+
+
 def _socs(text: str) -> list[float]:
     """``--far-soc``: initial SOCs, comma-separated, each in (0, 1)."""
     try:
@@ -227,15 +236,24 @@ def main():
     parser.add_argument("--cycles", default=",".join(tuple(cycle_names()) + RANDOM_CYCLES),
                         help="cycles of the agreement table (default: every built-in and three random ones)")
     parser.add_argument("--study", default="ftp75,udds", help="cycles of the grid, temperature and timing studies")
-    parser.add_argument("--parts", default=",".join(DEFAULT_PARTS),
-                        help=f"any of {', '.join(PARTS)} (default: all but far_grid)")
+    parser.add_argument("--parts", default=list(DEFAULT_PARTS), type=_parts,
+                        help=f"any of {', '.join(PARTS)}, comma-separated (default: all but far_grid)")
     parser.add_argument("--far", default="stop_and_go", help="cycles of the far-from-initial-SOC studies")
     parser.add_argument("--far-soc", default=[0.7], type=_socs, help="initial SOCs of the far_grid study (default 0.7)")
     parser.add_argument("--far-controllers", default="ecms,ppo", help="controllers of the far_grid study")
     args = parser.parse_args()
-    vehicle = hev_env.load_vehicle(args.vehicle)
+    try:  # (bad names are found before any part runs: one line, status 2)
+        vehicle = hev_env.load_vehicle(args.vehicle)
+        for name in {*args.cycles.split(","), *args.study.split(","), *args.far.split(",")}:
+            hev_env.load_cycle(name)
+        if "far_grid" in args.parts:
+            from hev_env.control import make_controller
+            for name in args.far_controllers.split(","):
+                make_controller(name)
+    except ConfigError as exc:
+        parser.exit(2, f"dp_report.py: {exc}\n")
     grid = load_dp_config()
-    parts = args.parts.split(",")
+    parts = args.parts
     print(f"## DP report: {args.vehicle}\n\ngrid: SOC {grid.soc_min}..{grid.soc_max} step {grid.soc_step}, engine off / split / parallel; "
           f"controls EV + {grid.power_levels} engine powers x (split, parallel); start prior {grid.start_cost_g} g; "
           f"iterations {grid.min_iterations}..{grid.max_iterations} to {grid.fuel_tolerance * 100:g} % fuel "
