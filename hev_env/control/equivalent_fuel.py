@@ -29,7 +29,8 @@ from .supervisory import (CANDIDATE_MIN_POWER_W, CANDIDATE_POWER_LEVELS, Candida
                           SupervisoryInput)
 
 # The defaults of the environment's chooser designs, with CANDIDATE_POWER_LEVELS (24, what the
-# Escape's shipped policy trained with; the Prius's records 96). ECMS's ecms.yaml shares the penalties and the least power but takes 96 levels.
+# Escape's shipped policy trained with; the Prius's records 96). ECMS's ecms.yaml shares the
+# penalties and the least power but takes 96 levels.
 START_PENALTY_G = 0.1  # EST (tuned with ECMS, scripts/tune_ecms.py)
 STOP_PENALTY_G = 0.2  # EST
 

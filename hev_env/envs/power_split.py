@@ -12,6 +12,7 @@ from gymnasium import spaces
 
 from ..control import SocTarget, accounting
 from ..control.layout import OVERRIDE_NAMES
+from ..control.supervisory import CANDIDATE_POWER_LEVELS
 from ..control.equivalence_law import REQUIRED_TERMS, shipped_law
 from ..control.operating_line import operating_line
 from ..cycles import Cycle, load_cycle
@@ -211,7 +212,8 @@ class PowerSplitHEVEnv(gym.Env):
                  reward_weights: Mapping[str, float] | None = None, randomize: Mapping[str, Any] | None = None,
                  training_cycles=TRAINING_CYCLES, mu_road: float = 1.0, ambient_temp_c: float = 25.0,
                  engine_temp_c: float | None = None,
-                 overrides: Mapping[str, Any] | None = None, continuous: bool = True, power_levels: int = 24,
+                 overrides: Mapping[str, Any] | None = None, continuous: bool = True,
+                 power_levels: int = CANDIDATE_POWER_LEVELS,
                  action_min_power_w: float = 0.0, action_mode: str = "engine_power",
                  equivalence_law: Mapping[str, float] | None = None, factor_time_constant_s: float = 0.0,
                  render_mode: str | None = None):

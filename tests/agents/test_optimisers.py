@@ -151,6 +151,34 @@ def test_dp_is_the_optimum_of_its_stages_through_a_warm_up(tmp_path, engine_temp
     assert planned == pytest.approx(best, rel=2e-3, abs=2e-6)
 
 
+def test_the_recursion_prices_a_grid_point_as_the_policy_does():
+    """The compiled recursion (its minimum kept as it goes, the warm-up phase's SOC points shared
+    by its temperature points) and the policy's stage (``StageModel.stage``, ``warm_stage``) are
+    one computation: at grid points of both phases the cost-to-go is the least fuel plus
+    cost-to-go the policy sees over every control, from every engine state it is solved for."""
+    vehicle = hev_env.load_vehicle("prius_2010")
+    sol = solve(vehicle, hev_env.load_cycle("udds"), iterate=False)
+    st, warm = sol.stages, sol.stages.warm_tables()
+    n, k_warm, nt = st.n, st.warm_steps, warm.temp_grid_k.size
+    checked = 0
+    for k in (k_warm, k_warm + 1, n // 2, n - 2):  # after the phase
+        for i in (0, 37, 200, 399):
+            _, _, total, _ = st.stage(k, st.soc_grid[i], sol.cost_to_go[k + 1])
+            assert np.array_equal(sol.cost_to_go[k, i], total.min(axis=1))
+            checked += 3
+    for k in (0, 1, 30, k_warm - 1):  # in it: every temperature point solved at that step
+        lo, hi = warm.reach[k]
+        for i in (0, 37, 200, 399):
+            for j in [*range(lo, hi + 1), nt - 1]:
+                held = j < nt - 1
+                _, _, _, total, _ = st.warm_stage(k, st.soc_grid[i], st.warm_temp_grid_c[j], held,
+                                                  sol.warm_cost_to_go[k + 1])
+                for e in range(1 if held and k > 0 else 0, 3):
+                    assert sol.warm_cost_to_go[k, i, e, j] == pytest.approx(total[e].min(), rel=1e-12)
+                    checked += 1
+    assert checked > 100
+
+
 def test_the_warm_up_phase_heats_the_engine_as_the_plant_does():
     """A held engine's fuel is the quasi-static model's at its temperature and its next
     temperature the plant's lumped thermal model's (``engine_thermal.engine_temperature_step``)
